@@ -1,0 +1,33 @@
+"""Exceptions with messages a user can act on (the CLI prints them as one line)."""
+from __future__ import annotations
+
+
+class F16VerifyError(Exception):
+    """Base class: every expected failure of the tool derives from it."""
+
+
+class EnvelopeError(F16VerifyError, ValueError):
+    """A model evaluation outside the validity envelope of the tables (spec Sec. 2.7.3).
+
+    Attributes name the variable, the offending value and the valid range so that a
+    simulation can stop with a precise reason.
+    """
+
+    def __init__(self, variable: str, value: float, low: float, high: float, unit: str = ""):
+        self.variable, self.value, self.low, self.high, self.unit = variable, value, low, high, unit
+        u = f" {unit}" if unit else ""
+        super().__init__(
+            f"{variable} = {value:.6g}{u} is outside the aerodynamic envelope [{low:g}, {high:g}]{u}"
+        )
+
+
+class TrimError(F16VerifyError):
+    """No trim point exists (inside the envelope) for the requested flight condition."""
+
+
+class CaseError(F16VerifyError):
+    """A malformed or invalid verification case file."""
+
+
+class UsageError(F16VerifyError):
+    """An invalid command-line or API argument (unknown loop, malformed option ...)."""

@@ -1,0 +1,133 @@
+"""The loop registry: one place for loop structure and published parameters (Tables 3-11).
+
+Both the flight control system (simulation) and the linear analysis read loop ids,
+relative degrees, cascades, reference models and gains from here (spec Sec. 5.1-5.2, 7).
+The published numbers come verbatim from ``data/thesis_tables.json``.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from types import MappingProxyType
+from typing import Mapping
+
+from ..errors import UsageError
+
+LOOP_IDS = ("q1", "V1", "theta1", "theta2", "alpha1", "alpha2", "gamma1", "gamma2", "gamma3", "nz1", "nz2")
+
+# what a loop's inversion hands on (Sec. 5.2): a q command to q1, an alpha command to alpha2,
+# a q-dot demand to the shared q-dot inversion (3.40), or a throttle command.
+PRODUCES_Q, PRODUCES_ALPHA, PRODUCES_QDOT, PRODUCES_THROTTLE = "q_cmd", "alpha_cmd", "qdot_cmd", "throttle_cmd"
+
+
+@dataclass(frozen=True)
+class ReferenceModel:
+    """Linear reference model G_RM = a0 / (s^r + a_{r-1} s^{r-1} + ... + a0) (4.1)-(4.2).
+
+    ``coefficients`` = (a0, a1, ..., a_{r-1}); first order: a0 = 1/tau.
+    """
+
+    coefficients: tuple[float, ...]
+
+    @property
+    def order(self) -> int:
+        return len(self.coefficients)
+
+    @classmethod
+    def first_order(cls, tau: float) -> "ReferenceModel":
+        return cls((1.0 / tau,))
+
+    def denominator(self) -> list[float]:
+        """Polynomial coefficients, highest power first."""
+        return [1.0] + list(reversed(self.coefficients))
+
+
+@dataclass(frozen=True)
+class LoopSpec:
+    id: str
+    output: str  # signal name in the simulation result
+    quantity: str  # human-readable
+    relative_degree: int
+    produces: str
+    inner: str | None  # next inner loop in the cascade (Sec. 5.2)
+    actuator: str  # "elevator" or "engine": the actuator of the analysis model (§4.2.3)
+    thesis_section: str
+    table: int | None
+    reference_model: ReferenceModel | None
+    gains: Mapping[str, float] | None
+    published: Mapping = field(default_factory=dict)  # raw entry of thesis_tables.json
+
+    @property
+    def has_published_gains(self) -> bool:
+        return self.gains is not None
+
+
+_STRUCTURE = {
+    # id: (output, quantity, rd, produces, inner, actuator)
+    "q1": ("q", "pitch rate", 1, PRODUCES_QDOT, None, "elevator"),
+    "V1": ("V", "velocity", 1, PRODUCES_THROTTLE, None, "engine"),
+    "theta1": ("theta", "pitch angle", 1, PRODUCES_Q, "q1", "elevator"),
+    "theta2": ("theta", "pitch angle", 2, PRODUCES_QDOT, None, "elevator"),
+    "alpha1": ("alpha", "angle of attack", 1, PRODUCES_Q, "q1", "elevator"),
+    "alpha2": ("alpha", "angle of attack", 2, PRODUCES_QDOT, None, "elevator"),
+    "gamma1": ("gamma", "flight-path angle", 1, PRODUCES_ALPHA, "alpha2", "elevator"),
+    "gamma2": ("gamma", "flight-path angle", 2, PRODUCES_Q, "q1", "elevator"),  # R-25
+    "gamma3": ("gamma", "flight-path angle", 3, PRODUCES_QDOT, None, "elevator"),
+    "nz1": ("nz", "load factor", 1, PRODUCES_Q, "q1", "elevator"),
+    "nz2": ("nz", "load factor", 2, PRODUCES_QDOT, None, "elevator"),
+}
+
+
+@lru_cache(maxsize=None)
+def thesis_tables() -> dict:
+    """The published Tables 3-11 exactly as printed (``data/thesis_tables.json``)."""
+    return json.loads(resources.files("f16verify").joinpath("data", "thesis_tables.json").read_text())
+
+
+def _reference_model(entry: dict) -> ReferenceModel | None:
+    rm = entry.get("reference_model")
+    if rm is None:
+        return None
+    if rm["order"] == 1:
+        return ReferenceModel.first_order(float(rm["tau_s"]))
+    return ReferenceModel((float(rm["a0_rad2_per_s2"]), float(rm["a1_rad_per_s"])))
+
+
+@lru_cache(maxsize=None)
+def _registry() -> Mapping[str, LoopSpec]:
+    raw = thesis_tables()["loops"]
+    loops = {}
+    for lid in LOOP_IDS:
+        output, quantity, rd, produces, inner, actuator = _STRUCTURE[lid]
+        entry = raw[lid]
+        gains = entry.get("gains")
+        loops[lid] = LoopSpec(
+            id=lid, output=output, quantity=quantity, relative_degree=rd, produces=produces, inner=inner,
+            actuator=actuator, thesis_section=entry["section"], table=entry.get("table"),
+            reference_model=_reference_model(entry),
+            gains=MappingProxyType({k: float(v) for k, v in gains.items()}) if gains else None,
+            published=MappingProxyType(entry),
+        )
+    return MappingProxyType(loops)
+
+
+def loop(loop_id: str) -> LoopSpec:
+    """The registry entry of ``loop_id``; a :class:`UsageError` lists the valid ids otherwise."""
+    try:
+        return _registry()[loop_id]
+    except KeyError:
+        raise UsageError(f"unknown loop {loop_id!r}; valid loops: {', '.join(LOOP_IDS)}") from None
+
+
+def all_loops() -> list[LoopSpec]:
+    return [_registry()[i] for i in LOOP_IDS]
+
+
+def cascade(loop_id: str) -> list[str]:
+    """The chain of loops flown for ``loop_id``, outermost first (e.g. gamma1 -> alpha2)."""
+    chain = [loop_id]
+    while (inner := loop(chain[-1]).inner) is not None:
+        chain.append(inner)
+    return chain

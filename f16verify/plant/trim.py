@@ -1,0 +1,164 @@
+"""Trim (spec Sec. 2.11, A-08) and linearisation of the plant.
+
+Wings-level trim at given speed V, altitude h and flight-path angle gamma: unknowns
+(alpha, elevator, throttle) with theta = alpha + gamma, q = 0, solving V' = alpha' = q' = 0
+by Newton's method with a finite-difference Jacobian (multilinear tables are piecewise
+linear, so it converges in a few steps) to a residual below 1e-10.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..errors import EnvelopeError, TrimError
+from . import envelope as E
+from .aircraft import F16, IALPHA, IQ, IV, N_STATE, Q_NZ
+
+STATE_NAMES = ("V", "alpha", "q", "theta", "x_e", "h")
+INPUT_NAMES = ("elevator", "throttle")
+
+
+@dataclass(frozen=True)
+class TrimPoint:
+    speed: float
+    altitude: float
+    gamma: float
+    alpha: float  # rad
+    elevator: float  # rad
+    throttle: float  # 0..1
+    residual: float
+    iterations: int
+
+    @property
+    def state(self) -> np.ndarray:
+        """x = [V, alpha, q, theta, x_e, h] at trim."""
+        return np.array([self.speed, self.alpha, 0.0, self.alpha + self.gamma, 0.0, self.altitude])
+
+    @property
+    def controls(self) -> np.ndarray:
+        """u = [elevator_rad, throttle] at trim."""
+        return np.array([self.elevator, self.throttle])
+
+
+def _residual(aircraft: F16, z: np.ndarray, speed: float, altitude: float, gamma: float) -> np.ndarray:
+    a, e, t = z
+    x = np.array([speed, a, 0.0, a + gamma, 0.0, altitude])
+    dx = aircraft.derivatives(x, [e, t])
+    return np.array([dx[IV], dx[IALPHA], dx[IQ]])
+
+
+def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
+         tol: float = 1e-10, max_iter: int = 60) -> TrimPoint:
+    """Trim the aircraft in wings-level flight at ``speed`` [m/s], ``altitude`` [m], ``gamma`` [rad].
+
+    Raises :class:`EnvelopeError` when the flight condition itself is outside the
+    envelope and :class:`TrimError` when no trim exists inside it.
+    """
+    if not E.ALTITUDE_M[0] <= altitude <= E.ALTITUDE_M[1]:
+        raise EnvelopeError("altitude", altitude, *E.ALTITUDE_M, "m")
+    from .atmosphere import atmosphere
+
+    mach = speed / atmosphere(altitude).speed_of_sound
+    if not E.MACH[0] <= mach <= E.MACH[1]:
+        raise EnvelopeError("Mach number", mach, *E.MACH)
+    z = np.array([math.radians(5.0), math.radians(-2.0), 0.3])  # A-08 initial guess
+    scale = np.array([1.0, 1.0, 1.0 / 1.0])
+    lo = np.array([math.radians(E.ALPHA_DEG[0]), math.radians(E.ELEVATOR_DEG[0]), 0.0])
+    hi = np.array([math.radians(E.ALPHA_DEG[1]), math.radians(E.ELEVATOR_DEG[1]), 1.0])
+    r = _residual(aircraft, z, speed, altitude, gamma)
+    for it in range(1, max_iter + 1):
+        jac = np.empty((3, 3))
+        for k in range(3):
+            h = 1e-7 * scale[k]
+            zp, zm = z.copy(), z.copy()
+            zp[k] = min(z[k] + h, hi[k])
+            zm[k] = max(z[k] - h, lo[k])
+            jac[:, k] = (_residual(aircraft, zp, speed, altitude, gamma)
+                         - _residual(aircraft, zm, speed, altitude, gamma)) / (zp[k] - zm[k])
+        try:
+            step = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError as exc:
+            raise TrimError(f"trim Jacobian singular at V={speed} m/s, h={altitude} m") from exc
+        # damped step that keeps the iterate inside the envelope
+        lam = 1.0
+        while lam > 1e-4:
+            zn = np.clip(z + lam * step, lo, hi)
+            rn = _residual(aircraft, zn, speed, altitude, gamma)
+            if np.linalg.norm(rn) < np.linalg.norm(r) or np.linalg.norm(rn) < tol:
+                break
+            lam *= 0.5
+        z, r = zn, rn
+        if np.linalg.norm(r) < tol:
+            return TrimPoint(speed, altitude, gamma, float(z[0]), float(z[1]), float(z[2]),
+                             float(np.linalg.norm(r)), it)
+    bound = [n for n, v, l, h in zip(("alpha", "elevator", "throttle"), z, lo, hi) if v <= l or v >= h]
+    why = f" ({', '.join(bound)} at its limit)" if bound else ""
+    raise TrimError(
+        f"no trim inside the envelope at V={speed:g} m/s, h={altitude:g} m, gamma={math.degrees(gamma):g} deg"
+        f"{why}; residual {np.linalg.norm(r):.3g}"
+    )
+
+
+@dataclass(frozen=True)
+class Mode:
+    name: str
+    poles: tuple[complex, ...]
+    wn: float  # rad/s
+    zeta: float
+
+
+def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6) -> control.StateSpace:
+    """Numerical Jacobians (central differences) at a trim point as a python-control StateSpace.
+
+    States V, alpha, q, theta, x_e, h; inputs elevator [rad], throttle; outputs = states.
+    """
+    x0, u0 = point.state, point.controls
+    a = np.empty((N_STATE, N_STATE))
+    b = np.empty((N_STATE, 2))
+    for k in range(N_STATE):
+        d = np.zeros(N_STATE)
+        d[k] = step * max(1.0, abs(x0[k])) if k != 4 else 1.0
+        a[:, k] = (aircraft.derivatives(x0 + d, u0) - aircraft.derivatives(x0 - d, u0)) / (2 * d[k])
+    for k in range(2):
+        d = np.zeros(2)
+        d[k] = step
+        b[:, k] = (aircraft.derivatives(x0, u0 + d) - aircraft.derivatives(x0, u0 - d)) / (2 * step)
+    return control.ss(a, b, np.eye(N_STATE), np.zeros((N_STATE, 2)),
+                      states=list(STATE_NAMES), inputs=list(INPUT_NAMES), outputs=list(STATE_NAMES))
+
+
+def longitudinal_modes(sys: control.StateSpace) -> list[Mode]:
+    """Short-period and phugoid modes from the [V, alpha, q, theta] block."""
+    poles = np.linalg.eigvals(np.asarray(sys.A)[:4, :4])
+    cplx = sorted([p for p in poles if p.imag > 1e-9], key=abs)
+    real = sorted([p for p in poles if abs(p.imag) <= 1e-9], key=abs)
+    modes = []
+
+    def mode(name, pair):
+        wn = float(abs(pair[0])) if len(pair) == 1 else float(math.sqrt(abs(pair[0] * pair[1])))
+        zeta = float(-pair[0].real / abs(pair[0])) if len(pair) == 1 else float(-(pair[0] + pair[1]).real / (2 * wn))
+        poles_ = (pair[0], pair[0].conjugate()) if len(pair) == 1 else tuple(pair)
+        return Mode(name, tuple(complex(p) for p in poles_), wn, zeta)
+
+    if len(cplx) == 2:
+        modes.append(mode("phugoid", [cplx[0]]))
+        modes.append(mode("short period", [cplx[1]]))
+    elif len(cplx) == 1:  # one oscillatory pair: the other mode is a pair of real roots
+        real_pair = real[-2:] if abs(cplx[0]) < abs(real[-1]) else real[:2]
+        if abs(cplx[0]) < abs(real[-1]):
+            modes.append(mode("phugoid", [cplx[0]]))
+            modes.append(mode("short period", [complex(r) for r in real_pair]))
+        else:
+            modes.append(mode("phugoid", [complex(r) for r in real_pair]))
+            modes.append(mode("short period", [cplx[0]]))
+    else:
+        modes.append(mode("phugoid", [complex(r) for r in real[:2]]))
+        modes.append(mode("short period", [complex(r) for r in real[2:]]))
+    return modes
+
+
+def trim_nz(aircraft: F16, point: TrimPoint) -> float:
+    return float(aircraft.quantities(point.state, point.controls)[Q_NZ])
