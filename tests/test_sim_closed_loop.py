@@ -1,0 +1,119 @@
+"""Closed-loop behaviour of every published loop (thesis ch. 4-5) on the compiled simulator."""
+import math
+
+import control
+import numpy as np
+import pytest
+
+from f16verify.errors import UsageError
+from f16verify.fcs.loops import loop
+from f16verify.plant import ELEVATOR, THROTTLE
+from f16verify.sim import simulate
+from f16verify.sim import signals as S
+
+D = math.radians
+STEPS = {"q1": D(5), "V1": 5.0, "theta1": D(5), "theta2": D(5), "alpha1": D(3), "alpha2": D(3),
+         "gamma1": D(3), "gamma2": D(3), "nz1": 0.5}
+# loops whose achieved pseudo-control nu_hat needs table derivatives (spec 5.5): model-error allowance
+TABLE_DERIVATIVE_LOOPS = {"alpha2", "gamma2", "nz1"}
+T_STEP, T_END = 1.0, 20.0
+
+
+def rm_residual(loop_id: str) -> float:
+    """|1 - step response of the loop's reference model| at T_END (the part not yet settled)."""
+    rm = loop(loop_id).reference_model
+    g = control.tf([rm.coefficients[0]], rm.denominator())
+    t = np.linspace(0, T_END - T_STEP, 2001)
+    _, y = control.step_response(g, t)
+    return float(abs(1.0 - y[-1]))
+
+
+def fly(loop_id, amp, pch=True, **kw):
+    loops = [loop_id] if loop_id == "V1" else [loop_id, "V1"]
+    return simulate(loops, {loop_id: S.step(T_STEP, amp)}, duration=T_END, pch=pch, **kw)
+
+
+@pytest.mark.parametrize("loop_id", sorted(STEPS))
+def test_step_settles_to_command(loop_id):
+    amp = STEPS[loop_id]
+    r = fly(loop_id, amp)
+    assert r.completed, r.reason
+    y = r[loop(loop_id).output]
+    allowance = 0.05 if loop_id in TABLE_DERIVATIVE_LOOPS else 0.02
+    tol = (rm_residual(loop_id) + allowance) * abs(amp)
+    assert abs(y[-1] - (y[0] + amp)) <= tol
+    # actuator limits are never exceeded
+    assert np.abs(r["de"]).max() <= ELEVATOR.u_max + 1e-12
+    assert np.abs(r["de_dot"]).max() <= ELEVATOR.rate_max + 1e-12
+    assert r["dth"].min() >= 0 and r["dth"].max() <= 1
+    assert r["dth_dot"].min() >= THROTTLE.rate_min - 1e-12 and r["dth_dot"].max() <= THROTTLE.rate_max + 1e-12
+
+
+@pytest.mark.parametrize("loop_id", ["q1", "V1", "theta1", "theta2", "alpha1", "gamma1"])
+def test_pch_makes_plant_follow_reference_model_exactly(loop_id):
+    """(4.27)-(4.28): with an exact nu_hat, y_RM = y for zero initial error (REQ-PCH-01)."""
+    amp = STEPS[loop_id]
+    r = fly(loop_id, amp)
+    y = r[loop(loop_id).output]
+    assert np.abs(r[f"{loop_id}.rm"] - y).max() <= 1e-6 * abs(amp)
+    r_off = fly(loop_id, amp, pch=False)
+    assert np.abs(r_off[f"{loop_id}.rm"] - r_off[loop(loop_id).output]).max() > 1e-3 * abs(amp)
+
+
+def test_alpha2_pch_close_but_not_exact():
+    r = fly("alpha2", D(5))
+    dev = np.abs(r["alpha2.rm"] - r["alpha"]).max() / D(5)
+    assert 1e-6 < dev < 0.02  # REQ-PCH-04: table-derivative nu_hat
+
+
+def test_mimo_q_and_velocity_both_track():
+    q_cmd = S.pulses([(5, 7, D(15)), (7, 9, -D(15))])
+    v_cmd = S.pulses([(10, 30, -10.0)])
+    r = simulate(["q1", "V1"], {"q1": q_cmd, "V1": v_cmd}, duration=30)
+    assert r.completed
+    t = r.t
+    # PCH hides the elevator lag from the error loop; the hedged RM (= q) runs ~1 deg/s below 15 deg/s
+    assert abs(r["q"][np.searchsorted(t, 6.9)] - D(15)) < 0.1 * D(15)
+    assert abs(r["V"][np.searchsorted(t, 29.9)] - (r["V"][0] - 10.0)) < 0.5
+    assert (r["dth"] >= 1.0 - 1e-12).any() or (r["dth"] <= 1e-12).any()  # engine saturates on the way
+
+
+def test_out_of_envelope_command_stops_with_reason():
+    r = simulate(["alpha2", "V1"], {"alpha2": S.step(1.0, D(100))}, duration=10)
+    assert r.status == "stopped"
+    assert "angle of attack" in r.reason and "outside the aerodynamic envelope" in r.reason
+    assert r.stop_time is not None and r.t[-1] <= r.stop_time + 1e-9
+    assert np.isfinite(r["alpha"]).all()
+
+
+def test_signal_names_and_csv(tmp_path):
+    r = fly("gamma1", D(2))
+    for name in ("t", "V", "alpha", "q", "theta", "gamma", "nz", "h", "de", "de_dot", "de_cmd", "dth", "dth_dot",
+                 "dth_cmd", "gamma1.cmd", "gamma1.rm", "gamma1.nu_rm", "gamma1.nu", "gamma1.nu_hedge",
+                 "alpha2.rm", "alpha2.rm_d1", "alpha2.rm_d2", "V1.nu"):
+        assert name in r, name
+    path = r.to_csv(tmp_path / "ts.csv")
+    header = path.read_text().splitlines()[0].split(",")
+    assert header == r.columns
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(data[:, header.index("alpha")], r["alpha"])
+
+
+def test_deterministic_and_substeps():
+    a = fly("alpha2", D(3))
+    b = fly("alpha2", D(3))
+    np.testing.assert_array_equal(a["alpha"], b["alpha"])
+    c = fly("alpha2", D(3), substeps=4)
+    assert c.t.size == a.t.size
+    assert np.abs(c["alpha"] - a["alpha"]).max() < 1e-2 * D(3)  # RK4 error across rate-limit switching
+
+
+def test_bad_arguments():
+    with pytest.raises(UsageError, match="valid loops"):
+        simulate(["alpha9"], duration=1)
+    with pytest.raises(UsageError, match="one elevator loop"):
+        simulate(["alpha2", "theta2"], duration=1)
+    with pytest.raises(UsageError, match="no published gains"):
+        simulate(["gamma3"], duration=1)
+    with pytest.raises(UsageError, match="command for"):
+        simulate(["q1"], {"alpha2": S.Constant(0.0)}, duration=1)
