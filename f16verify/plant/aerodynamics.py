@@ -22,7 +22,7 @@ import math
 
 from .._jit import njit
 from . import tables as T
-from .interp import bilin, bilin_slopes, cell, lin1, slope1
+from .interp import bilin_k, bilin_slopes_k, cell_n, lin_k, lin_row_k
 
 GRADIENT, EXACT = 0, 1
 DERIVATIVE_MODES = {"gradient": GRADIENT, "exact": EXACT}
@@ -36,93 +36,95 @@ _D = 180.0 / math.pi
 _D2 = _D * _D
 
 
-@njit
-def coefficients_kernel(tabs, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, out):
+@njit(inline="always")
+def coefficients_kernel(tab, grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, out):
     """Total coefficients (and, if ``want_derivs``, their alpha/eta partials per rad) into ``out``.
 
-    The caller guarantees the arguments are inside the envelope.
+    ``tab``/``grid`` are the arrays of :class:`~f16verify.plant.tables.AeroTables`.  The
+    caller guarantees the arguments are inside the envelope.
     """
-    ia, wa = cell(tabs.alpha, alpha_deg)
-    ie, we = cell(tabs.dh1, eta_deg)
-    i3, w3 = cell(tabs.dh3, eta_deg)
-    ie0, we0 = cell(tabs.dh1, 0.0)
-    el = tabs.elev
-    at = tabs.atab
+    ga, ge, g3 = grid[T.G_ALPHA], grid[T.G_DH1], grid[T.G_DH3]
+    ia, wa = cell_n(ga, 20, alpha_deg)
+    ie, we = cell_n(ge, 5, eta_deg)
+    i3, w3 = cell_n(g3, 7, eta_deg)
+    ie0, we0 = 2, 0.0  # eta = 0 is the DH1 breakpoint of index 2
 
-    cxd = bilin(el[T.EX], ia, wa, ie, we)
-    czd = bilin(el[T.EZ], ia, wa, ie, we)
-    cmd = bilin(el[T.EM], ia, wa, ie, we)
-    cx0 = bilin(el[T.EX], ia, wa, ie0, we0)
-    cz0 = bilin(el[T.EZ], ia, wa, ie0, we0)
-    cm0 = bilin(el[T.EM], ia, wa, ie0, we0)
-    eta_el = lin1(tabs.eta_el, ie, we) if use_eta_el else 1.0
-    ds = bilin(tabs.ds, ia, wa, i3, w3)
+    cxd = bilin_k(tab, T.CXD, ia, wa, ie, we)
+    czd = bilin_k(tab, T.CZD, ia, wa, ie, we)
+    cmd = bilin_k(tab, T.CMD, ia, wa, ie, we)
+    cx0 = bilin_k(tab, T.CXD, ia, wa, ie0, we0)
+    cz0 = bilin_k(tab, T.CZD, ia, wa, ie0, we0)
+    cm0 = bilin_k(tab, T.CMD, ia, wa, ie0, we0)
+    eta_el = lin_row_k(tab, T.ETA_EL, ie, we) if use_eta_el else 1.0
+    ds = bilin_k(tab, T.DS, ia, wa, i3, w3)
 
-    cx = cxd + (lin1(at[T.LEF_X], ia, wa) - cx0) + qhat * (lin1(at[T.XQ], ia, wa) + lin1(at[T.DXQ_LEF], ia, wa))
-    cz = czd + (lin1(at[T.LEF_Z], ia, wa) - cz0) + qhat * (lin1(at[T.ZQ], ia, wa) + lin1(at[T.DZQ_LEF], ia, wa))
-    cm = (cz * cg_arm + eta_el * cmd + (lin1(at[T.LEF_M], ia, wa) - cm0)
-          + qhat * (lin1(at[T.MQ], ia, wa) + lin1(at[T.DMQ_LEF], ia, wa))
-          + lin1(at[T.DCM], ia, wa) + ds)
+    cx = cxd + (lin_k(tab, T.LEF_X, ia, wa) - cx0) + qhat * (lin_k(tab, T.XQ, ia, wa) + lin_k(tab, T.DXQ_LEF, ia, wa))
+    cz = czd + (lin_k(tab, T.LEF_Z, ia, wa) - cz0) + qhat * (lin_k(tab, T.ZQ, ia, wa) + lin_k(tab, T.DZQ_LEF, ia, wa))
+    cm = (cz * cg_arm + eta_el * cmd + (lin_k(tab, T.LEF_M, ia, wa) - cm0)
+          + qhat * (lin_k(tab, T.MQ, ia, wa) + lin_k(tab, T.DMQ_LEF, ia, wa))
+          + lin_k(tab, T.DCM, ia, wa) + ds)
     out[CX] = cx
     out[CZ] = cz
     out[CM] = cm
     if not want_derivs:
         return
 
+    a1 = T.ALPHA_A0 - T.LEF_X  # offset of an alpha table's d/da table
+    a2 = T.ALPHA_AA0 - T.LEF_X
     if mode == GRADIENT:
         # derivative tables, interpolated like the tables themselves (thesis 2.7.5)
-        cxd_a = bilin(tabs.elev_a[T.EX], ia, wa, ie, we)
-        czd_a = bilin(tabs.elev_a[T.EZ], ia, wa, ie, we)
-        cmd_a = bilin(tabs.elev_a[T.EM], ia, wa, ie, we)
-        cx0_a = bilin(tabs.elev_a[T.EX], ia, wa, ie0, we0)
-        cz0_a = bilin(tabs.elev_a[T.EZ], ia, wa, ie0, we0)
-        cm0_a = bilin(tabs.elev_a[T.EM], ia, wa, ie0, we0)
-        cxd_e = bilin(tabs.elev_e[T.EX], ia, wa, ie, we)
-        czd_e = bilin(tabs.elev_e[T.EZ], ia, wa, ie, we)
-        cmd_e = bilin(tabs.elev_e[T.EM], ia, wa, ie, we)
-        cxd_aa = bilin(tabs.elev_aa[T.EX], ia, wa, ie, we)
-        czd_aa = bilin(tabs.elev_aa[T.EZ], ia, wa, ie, we)
-        cmd_aa = bilin(tabs.elev_aa[T.EM], ia, wa, ie, we)
-        cx0_aa = bilin(tabs.elev_aa[T.EX], ia, wa, ie0, we0)
-        cz0_aa = bilin(tabs.elev_aa[T.EZ], ia, wa, ie0, we0)
-        cm0_aa = bilin(tabs.elev_aa[T.EM], ia, wa, ie0, we0)
-        cxd_ee = bilin(tabs.elev_ee[T.EX], ia, wa, ie, we)
-        czd_ee = bilin(tabs.elev_ee[T.EZ], ia, wa, ie, we)
-        cmd_ee = bilin(tabs.elev_ee[T.EM], ia, wa, ie, we)
-        aa = tabs.atab_a
-        a2 = tabs.atab_aa
-        lx_a, lz_a, lm_a = lin1(aa[T.LEF_X], ia, wa), lin1(aa[T.LEF_Z], ia, wa), lin1(aa[T.LEF_M], ia, wa)
-        qx_a = lin1(aa[T.XQ], ia, wa) + lin1(aa[T.DXQ_LEF], ia, wa)
-        qz_a = lin1(aa[T.ZQ], ia, wa) + lin1(aa[T.DZQ_LEF], ia, wa)
-        qm_a = lin1(aa[T.MQ], ia, wa) + lin1(aa[T.DMQ_LEF], ia, wa)
-        dcm_a = lin1(aa[T.DCM], ia, wa)
-        lx_aa, lz_aa, lm_aa = lin1(a2[T.LEF_X], ia, wa), lin1(a2[T.LEF_Z], ia, wa), lin1(a2[T.LEF_M], ia, wa)
-        qx_aa = lin1(a2[T.XQ], ia, wa) + lin1(a2[T.DXQ_LEF], ia, wa)
-        qz_aa = lin1(a2[T.ZQ], ia, wa) + lin1(a2[T.DZQ_LEF], ia, wa)
-        qm_aa = lin1(a2[T.MQ], ia, wa) + lin1(a2[T.DMQ_LEF], ia, wa)
-        dcm_aa = lin1(a2[T.DCM], ia, wa)
-        eta_e = lin1(tabs.eta_el_e, ie, we) if use_eta_el else 0.0
-        eta_ee = lin1(tabs.eta_el_ee, ie, we) if use_eta_el else 0.0
-        ds_a = bilin(tabs.ds_a, ia, wa, i3, w3)
-        ds_e = bilin(tabs.ds_e, ia, wa, i3, w3)
-        ds_aa = bilin(tabs.ds_aa, ia, wa, i3, w3)
-        ds_ee = bilin(tabs.ds_ee, ia, wa, i3, w3)
+        cxd_a = bilin_k(tab, T.CXD_A, ia, wa, ie, we)
+        czd_a = bilin_k(tab, T.CZD_A, ia, wa, ie, we)
+        cmd_a = bilin_k(tab, T.CMD_A, ia, wa, ie, we)
+        cx0_a = bilin_k(tab, T.CXD_A, ia, wa, ie0, we0)
+        cz0_a = bilin_k(tab, T.CZD_A, ia, wa, ie0, we0)
+        cm0_a = bilin_k(tab, T.CMD_A, ia, wa, ie0, we0)
+        cxd_e = bilin_k(tab, T.CXD_E, ia, wa, ie, we)
+        czd_e = bilin_k(tab, T.CZD_E, ia, wa, ie, we)
+        cmd_e = bilin_k(tab, T.CMD_E, ia, wa, ie, we)
+        cxd_aa = bilin_k(tab, T.CXD_AA, ia, wa, ie, we)
+        czd_aa = bilin_k(tab, T.CZD_AA, ia, wa, ie, we)
+        cmd_aa = bilin_k(tab, T.CMD_AA, ia, wa, ie, we)
+        cx0_aa = bilin_k(tab, T.CXD_AA, ia, wa, ie0, we0)
+        cz0_aa = bilin_k(tab, T.CZD_AA, ia, wa, ie0, we0)
+        cm0_aa = bilin_k(tab, T.CMD_AA, ia, wa, ie0, we0)
+        cxd_ee = bilin_k(tab, T.CXD_EE, ia, wa, ie, we)
+        czd_ee = bilin_k(tab, T.CZD_EE, ia, wa, ie, we)
+        cmd_ee = bilin_k(tab, T.CMD_EE, ia, wa, ie, we)
+        lx_a, lz_a, lm_a = lin_k(tab, T.LEF_X + a1, ia, wa), lin_k(tab, T.LEF_Z + a1, ia, wa), lin_k(tab, T.LEF_M + a1, ia, wa)
+        qx_a = lin_k(tab, T.XQ + a1, ia, wa) + lin_k(tab, T.DXQ_LEF + a1, ia, wa)
+        qz_a = lin_k(tab, T.ZQ + a1, ia, wa) + lin_k(tab, T.DZQ_LEF + a1, ia, wa)
+        qm_a = lin_k(tab, T.MQ + a1, ia, wa) + lin_k(tab, T.DMQ_LEF + a1, ia, wa)
+        dcm_a = lin_k(tab, T.DCM + a1, ia, wa)
+        lx_aa, lz_aa, lm_aa = lin_k(tab, T.LEF_X + a2, ia, wa), lin_k(tab, T.LEF_Z + a2, ia, wa), lin_k(tab, T.LEF_M + a2, ia, wa)
+        qx_aa = lin_k(tab, T.XQ + a2, ia, wa) + lin_k(tab, T.DXQ_LEF + a2, ia, wa)
+        qz_aa = lin_k(tab, T.ZQ + a2, ia, wa) + lin_k(tab, T.DZQ_LEF + a2, ia, wa)
+        qm_aa = lin_k(tab, T.MQ + a2, ia, wa) + lin_k(tab, T.DMQ_LEF + a2, ia, wa)
+        dcm_aa = lin_k(tab, T.DCM + a2, ia, wa)
+        eta_e = lin_row_k(tab, T.ETA_EL_E, ie, we) if use_eta_el else 0.0
+        eta_ee = lin_row_k(tab, T.ETA_EL_EE, ie, we) if use_eta_el else 0.0
+        ds_a = bilin_k(tab, T.DS_A, ia, wa, i3, w3)
+        ds_e = bilin_k(tab, T.DS_E, ia, wa, i3, w3)
+        ds_aa = bilin_k(tab, T.DS_AA, ia, wa, i3, w3)
+        ds_ee = bilin_k(tab, T.DS_EE, ia, wa, i3, w3)
     else:
         # slopes of the multilinear interpolant; second derivatives vanish inside cells
-        cxd_a, cxd_e = bilin_slopes(el[T.EX], tabs.alpha, tabs.dh1, ia, wa, ie, we)
-        czd_a, czd_e = bilin_slopes(el[T.EZ], tabs.alpha, tabs.dh1, ia, wa, ie, we)
-        cmd_a, cmd_e = bilin_slopes(el[T.EM], tabs.alpha, tabs.dh1, ia, wa, ie, we)
-        cx0_a, _ = bilin_slopes(el[T.EX], tabs.alpha, tabs.dh1, ia, wa, ie0, we0)
-        cz0_a, _ = bilin_slopes(el[T.EZ], tabs.alpha, tabs.dh1, ia, wa, ie0, we0)
-        cm0_a, _ = bilin_slopes(el[T.EM], tabs.alpha, tabs.dh1, ia, wa, ie0, we0)
-        g = tabs.alpha
-        lx_a, lz_a, lm_a = slope1(at[T.LEF_X], g, ia), slope1(at[T.LEF_Z], g, ia), slope1(at[T.LEF_M], g, ia)
-        qx_a = slope1(at[T.XQ], g, ia) + slope1(at[T.DXQ_LEF], g, ia)
-        qz_a = slope1(at[T.ZQ], g, ia) + slope1(at[T.DZQ_LEF], g, ia)
-        qm_a = slope1(at[T.MQ], g, ia) + slope1(at[T.DMQ_LEF], g, ia)
-        dcm_a = slope1(at[T.DCM], g, ia)
-        eta_e = slope1(tabs.eta_el, tabs.dh1, ie) if use_eta_el else 0.0
-        ds_a, ds_e = bilin_slopes(tabs.ds, tabs.alpha, tabs.dh3, ia, wa, i3, w3)
+        cxd_a, cxd_e = bilin_slopes_k(tab, T.CXD, ga, ge, ia, wa, ie, we)
+        czd_a, czd_e = bilin_slopes_k(tab, T.CZD, ga, ge, ia, wa, ie, we)
+        cmd_a, cmd_e = bilin_slopes_k(tab, T.CMD, ga, ge, ia, wa, ie, we)
+        cx0_a, _ = bilin_slopes_k(tab, T.CXD, ga, ge, ia, wa, ie0, we0)
+        cz0_a, _ = bilin_slopes_k(tab, T.CZD, ga, ge, ia, wa, ie0, we0)
+        cm0_a, _ = bilin_slopes_k(tab, T.CMD, ga, ge, ia, wa, ie0, we0)
+        da = ga[ia + 1] - ga[ia]
+        lx_a = (tab[T.LEF_X, ia + 1, 0] - tab[T.LEF_X, ia, 0]) / da
+        lz_a = (tab[T.LEF_Z, ia + 1, 0] - tab[T.LEF_Z, ia, 0]) / da
+        lm_a = (tab[T.LEF_M, ia + 1, 0] - tab[T.LEF_M, ia, 0]) / da
+        qx_a = (tab[T.XQ, ia + 1, 0] - tab[T.XQ, ia, 0] + tab[T.DXQ_LEF, ia + 1, 0] - tab[T.DXQ_LEF, ia, 0]) / da
+        qz_a = (tab[T.ZQ, ia + 1, 0] - tab[T.ZQ, ia, 0] + tab[T.DZQ_LEF, ia + 1, 0] - tab[T.DZQ_LEF, ia, 0]) / da
+        qm_a = (tab[T.MQ, ia + 1, 0] - tab[T.MQ, ia, 0] + tab[T.DMQ_LEF, ia + 1, 0] - tab[T.DMQ_LEF, ia, 0]) / da
+        dcm_a = (tab[T.DCM, ia + 1, 0] - tab[T.DCM, ia, 0]) / da
+        eta_e = (tab[T.ETA_EL, 0, ie + 1] - tab[T.ETA_EL, 0, ie]) / (ge[ie + 1] - ge[ie]) if use_eta_el else 0.0
+        ds_a, ds_e = bilin_slopes_k(tab, T.DS, ga, g3, ia, wa, i3, w3)
         cxd_aa = czd_aa = cmd_aa = cx0_aa = cz0_aa = cm0_aa = 0.0
         cxd_ee = czd_ee = cmd_ee = 0.0
         lx_aa = lz_aa = lm_aa = qx_aa = qz_aa = qm_aa = dcm_aa = 0.0

@@ -112,7 +112,7 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     qhat = q * cbar / (2.0 * v)
     c = out[Q_COEF:]
     e_deg = min(max(eta * 57.29577951308232, -25.0), 25.0)
-    A.coefficients_kernel(tabs, alpha * 57.29577951308232, e_deg, qhat, p[P_CG_ARM],
+    A.coefficients_kernel(tabs.tab, tabs.grid, alpha * 57.29577951308232, e_deg, qhat, p[P_CG_ARM],
                           p[P_ETA_EL] > 0.5, want_derivs, mode, c)
     sa, ca = math.sin(alpha), math.cos(alpha)
     gamma = theta - alpha
@@ -122,7 +122,7 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     M = qbar * S * cbar * c[A.CM]
     D = -X * ca - Z * sa  # (2.27)
     L = X * sa - Z * ca
-    thrust, dt_lo, dt_hi = thrust_kernel(eng, h, mach, dth)
+    thrust, dt_lo, dt_hi = thrust_kernel(eng.thrust, eng.grid, h, mach, dth)
     sfx = -D + thrust * ca - m * g * sg  # (2.17)
     sfz = -L - thrust * sa + m * g * cg
     sm = M + thrust * p[P_ZTP]  # (2.18), (2.25)
@@ -226,7 +226,7 @@ class F16:
             E.raise_for_status(E.ELEVATOR, e_deg)
         out = np.zeros(A.N_COEF)
         qhat = q * self.constants.chord / (2.0 * speed)
-        A.coefficients_kernel(self.tables, a_deg, e_deg, qhat, self.constants.cg_arm,
+        A.coefficients_kernel(self.tables.tab, self.tables.grid, a_deg, e_deg, qhat, self.constants.cg_arm,
                               self.constants.use_eta_el, False, 0, out)
         return float(out[A.CX]), float(out[A.CZ]), float(out[A.CM])
 
@@ -236,7 +236,7 @@ class F16:
         self.coefficients(alpha, elevator, q, speed)  # envelope check
         out = np.zeros(A.N_COEF)
         qhat = q * self.constants.chord / (2.0 * speed)
-        A.coefficients_kernel(self.tables, math.degrees(alpha), math.degrees(elevator), qhat,
+        A.coefficients_kernel(self.tables.tab, self.tables.grid, math.degrees(alpha), math.degrees(elevator), qhat,
                               self.constants.cg_arm, self.constants.use_eta_el, True,
                               A.DERIVATIVE_MODES[mode], out)
         names = ("CX", "CZ", "Cm", "CX_alpha", "CZ_alpha", "Cm_alpha", "CX_eta", "CZ_eta", "Cm_eta",
@@ -260,4 +260,4 @@ class F16:
             E.raise_for_status(E.ALTITUDE, altitude)
         if not E.MACH[0] <= mach <= E.MACH[1]:
             E.raise_for_status(E.MACH_NO, mach)
-        return float(thrust_kernel(self.engine, altitude, mach, throttle)[0])
+        return float(thrust_kernel(self.engine.thrust, self.engine.grid, altitude, mach, throttle)[0])

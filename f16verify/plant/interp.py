@@ -19,7 +19,12 @@ def cell(grid, x):
     The right-hand cell is chosen at an interior breakpoint (the slope used by the
     ``exact`` derivative mode is then that of the cell above the breakpoint).
     """
-    n = grid.shape[0]
+    return cell_n(grid, grid.shape[0], x)
+
+
+@njit
+def cell_n(grid, n, x):
+    """:func:`cell` on the first ``n`` entries of ``grid`` (rows of a padded grid array)."""
     if x <= grid[0]:
         return 0, 0.0
     if x >= grid[n - 1]:
@@ -63,4 +68,34 @@ def bilin_slopes(table, gi, gj, i, wi, j, wj):
     dj = ((1.0 - wi) * (table[i, j + 1] - table[i, j]) + wi * (table[i + 1, j + 1] - table[i + 1, j])) / (
         gj[j + 1] - gj[j]
     )
+    return di, dj
+
+
+@njit
+def bilin_k(tab, k, i, wi, j, wj):
+    """Bilinear interpolation of table ``k`` of a table stack ``tab[k, i, j]``."""
+    a = tab[k, i, j] + wj * (tab[k, i, j + 1] - tab[k, i, j])
+    b = tab[k, i + 1, j] + wj * (tab[k, i + 1, j + 1] - tab[k, i + 1, j])
+    return a + wi * (b - a)
+
+
+@njit
+def lin_k(tab, k, i, w):
+    """Linear interpolation of the alpha-only table ``k`` (column 0 of the stack)."""
+    return tab[k, i, 0] + w * (tab[k, i + 1, 0] - tab[k, i, 0])
+
+
+@njit
+def lin_row_k(tab, k, j, w):
+    """Linear interpolation of the eta-only table ``k`` (row 0 of the stack)."""
+    return tab[k, 0, j] + w * (tab[k, 0, j + 1] - tab[k, 0, j])
+
+
+@njit
+def bilin_slopes_k(tab, k, ga, ge, i, wi, j, wj):
+    """Partial derivatives of the bilinear interpolant of table ``k`` (per grid unit)."""
+    di = ((1.0 - wj) * (tab[k, i + 1, j] - tab[k, i, j]) + wj * (tab[k, i + 1, j + 1] - tab[k, i, j + 1])) / (
+        ga[i + 1] - ga[i])
+    dj = ((1.0 - wi) * (tab[k, i, j + 1] - tab[k, i, j]) + wi * (tab[k, i + 1, j + 1] - tab[k, i + 1, j])) / (
+        ge[j + 1] - ge[j])
     return di, dj

@@ -10,23 +10,23 @@ No power lag: the throttle actuator of Table 1 replaces it.
 from __future__ import annotations
 
 from .._jit import njit
-from .interp import bilin, cell
+from .interp import bilin_k, cell_n
 
 THROTTLE_BREAK = 0.77
 
 
-@njit
-def thrust_kernel(eng, h, mach, dth):
+@njit(inline="always")
+def thrust_kernel(eng_tab, eng_grid, h, mach, dth):
     """Thrust [N] and the slopes dT/d(throttle) of the lower and upper throttle segment.
 
     At a throttle strictly inside a segment both slopes equal that segment's slope; at
     exactly 0.77 they differ (spec 2.6: the caller picks by the sign of the demand).
     """
-    i, wi = cell(eng.altitude, h)
-    j, wj = cell(eng.mach, mach)
-    t_idle = bilin(eng.thrust[0], i, wi, j, wj)
-    t_mil = bilin(eng.thrust[1], i, wi, j, wj)
-    t_max = bilin(eng.thrust[2], i, wi, j, wj)
+    i, wi = cell_n(eng_grid[0], 6, h)
+    j, wj = cell_n(eng_grid[1], 6, mach)
+    t_idle = bilin_k(eng_tab, 0, i, wi, j, wj)
+    t_mil = bilin_k(eng_tab, 1, i, wi, j, wj)
+    t_max = bilin_k(eng_tab, 2, i, wi, j, wj)
     s_lo = (t_mil - t_idle) / THROTTLE_BREAK
     s_hi = (t_max - t_mil) / (1.0 - THROTTLE_BREAK)
     if dth < THROTTLE_BREAK:

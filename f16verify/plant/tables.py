@@ -29,16 +29,28 @@ import numpy as np
 
 DATA_FILE = "f16_tp1538.json"
 
-# elevator-table indices
-EX, EZ, EM = 0, 1, 2
-# alpha-table indices
-LEF_X, LEF_Z, LEF_M, XQ, ZQ, MQ, DXQ_LEF, DZQ_LEF, DMQ_LEF, DCM = range(10)
+# Every table lives in one array ``tab[k, i, j]`` (alpha index i on ALPHA1, eta index j);
+# alpha-only tables use column j = 0, eta-only tables (eta_el) row i = 0.  The breakpoints are
+# the rows of ``grid``: ALPHA1 (20), DH1 (5, padded with NaN), DH3 (7).  Two arrays instead
+# of dozens keep the compiled calls cheap (each array argument is a struct passed by value).
+G_ALPHA, G_DH1, G_DH3 = 0, 1, 2
+# value tables
+CXD, CZD, CMD, DS, ETA_EL = 0, 1, 2, 3, 4
+LEF_X, LEF_Z, LEF_M, XQ, ZQ, MQ, DXQ_LEF, DZQ_LEF, DMQ_LEF, DCM = range(5, 15)
+# gradient-mode derivative tables: elevator tables (d/da, d/de, d2/da2, d2/de2)
+CXD_A, CZD_A, CMD_A, CXD_E, CZD_E, CMD_E, CXD_AA, CZD_AA, CMD_AA, CXD_EE, CZD_EE, CMD_EE = range(15, 27)
+DS_A, DS_E, DS_AA, DS_EE = range(27, 31)
+ETA_EL_E, ETA_EL_EE = 31, 32
+ALPHA_A0 = 33  # d/da of alpha-table k is ALPHA_A0 + (k - LEF_X); d2/da2 follows at ALPHA_AA0
+ALPHA_AA0 = ALPHA_A0 + 10
+N_TABLES = ALPHA_AA0 + 10
+
 _ALPHA_TABLES = (
     ("CX_lef", True), ("CZ_lef", True), ("Cm_lef", True),
     ("CXq", False), ("CZq", False), ("Cmq", False),
     ("delta_CXq_lef", True), ("delta_CZq_lef", True), ("delta_Cmq_lef", True),
     ("delta_Cm", False),
-)  # (name, defined on ALPHA2 and held above 45 deg)
+)  # (name, defined on ALPHA2 and held above 45 deg), in the order LEF_X ... DCM
 
 VARIANTS = ("sonneveldt", "russell")
 
@@ -46,35 +58,35 @@ VARIANTS = ("sonneveldt", "russell")
 class AeroTables(NamedTuple):
     """Arrays of one aerodynamic data variant, as the compiled kernels take them."""
 
-    alpha: np.ndarray  # ALPHA1 breakpoints [deg]
-    dh1: np.ndarray  # DH1 breakpoints [deg]
-    dh3: np.ndarray  # DH3 breakpoints [deg]
-    elev: np.ndarray  # (3, 20, 5)
-    atab: np.ndarray  # (10, 20)
-    eta_el: np.ndarray  # (5,)
-    ds: np.ndarray  # (20, 7)
-    # gradient-mode derivative tables (per degree, per degree^2)
-    elev_a: np.ndarray
-    elev_e: np.ndarray
-    elev_aa: np.ndarray
-    elev_ee: np.ndarray
-    atab_a: np.ndarray
-    atab_aa: np.ndarray
-    eta_el_e: np.ndarray
-    eta_el_ee: np.ndarray
-    ds_a: np.ndarray
-    ds_e: np.ndarray
-    ds_aa: np.ndarray
-    ds_ee: np.ndarray
+    tab: np.ndarray  # (N_TABLES, 20, 7)
+    grid: np.ndarray  # (3, 20): ALPHA1, DH1, DH3 breakpoints [deg], NaN-padded
+
+    @property
+    def alpha(self) -> np.ndarray:
+        return self.grid[G_ALPHA]
+
+    @property
+    def dh1(self) -> np.ndarray:
+        return self.grid[G_DH1, :5]
+
+    @property
+    def dh3(self) -> np.ndarray:
+        return self.grid[G_DH3, :7]
 
 
 class EngineTables(NamedTuple):
     """Stevens & Lewis thrust tables in SI on (altitude [m], Mach); throttle grid {0, 0.77, 1}."""
 
-    altitude: np.ndarray  # (6,)
-    mach: np.ndarray  # (6,)
     thrust: np.ndarray  # (3, 6, 6): idle, military, maximum [N]
-    throttle: np.ndarray  # (3,) = 0, 0.77, 1.0
+    grid: np.ndarray  # (2, 6): altitude [m], Mach
+
+    @property
+    def altitude(self) -> np.ndarray:
+        return self.grid[0]
+
+    @property
+    def mach(self) -> np.ndarray:
+        return self.grid[1]
 
 
 def matlab_gradient(f: np.ndarray, x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -120,14 +132,35 @@ def aero_tables(variant: str = "sonneveldt") -> AeroTables:
     dh1 = np.array(bp["DH1"], float)
     dh3 = np.array(bp["DH3"], float)
     tabs = d["aero_beta0"]
-    assert np.array_equal(alpha[: alpha2.size], alpha2)
-
-    elev = np.array([tabs[k]["values"] for k in ("CX", "CZ", "Cm")], float)
     son = d["variants"]["sonneveldt"]
-    atab = np.empty((len(_ALPHA_TABLES), alpha.size))
-    atab_a = np.empty_like(atab)
-    atab_aa = np.empty_like(atab)
-    for k, (name, on_alpha2) in enumerate(_ALPHA_TABLES):
+    assert np.array_equal(alpha[: alpha2.size], alpha2)
+    tab = np.zeros((N_TABLES, alpha.size, 7))
+
+    def put2(k, values, ncol):
+        tab[k, :, :ncol] = values
+
+    for k, name in zip((CXD, CZD, CMD), ("CX", "CZ", "Cm")):
+        v = np.array(tabs[name]["values"], float)
+        put2(k, v, 5)
+        g_a = matlab_gradient(v, alpha, 0)
+        g_e = matlab_gradient(v, dh1, 1)
+        put2(CXD_A + k, g_a, 5)
+        put2(CXD_E + k, g_e, 5)
+        put2(CXD_AA + k, matlab_gradient(g_a, alpha, 0), 5)
+        put2(CXD_EE + k, matlab_gradient(g_e, dh1, 1), 5)
+    ds = np.array(son["delta_Cm_ds"]["values"], float) if variant == "sonneveldt" else np.zeros((alpha.size, 7))
+    put2(DS, ds, 7)
+    ds_a, ds_e = matlab_gradient(ds, alpha, 0), matlab_gradient(ds, dh3, 1)
+    put2(DS_A, ds_a, 7)
+    put2(DS_E, ds_e, 7)
+    put2(DS_AA, matlab_gradient(ds_a, alpha, 0), 7)
+    put2(DS_EE, matlab_gradient(ds_e, dh3, 1), 7)
+    eta_el = np.array(tabs["eta_el"]["values"], float)
+    tab[ETA_EL, 0, :5] = eta_el
+    g1 = matlab_gradient(eta_el, dh1)
+    tab[ETA_EL_E, 0, :5] = g1
+    tab[ETA_EL_EE, 0, :5] = matlab_gradient(g1, dh1)
+    for n, (name, on_alpha2) in enumerate(_ALPHA_TABLES):
         src = son[name] if (name == "Cmq" and variant == "sonneveldt") else tabs[name]
         v = np.array(src["values"], float)
         grid = alpha2 if on_alpha2 else alpha
@@ -135,29 +168,14 @@ def aero_tables(variant: str = "sonneveldt") -> AeroTables:
         g2 = matlab_gradient(g1, grid)
         if on_alpha2:
             v, g1, g2 = (_hold_to_alpha1(a, alpha.size) for a in (v, g1, g2))
-        atab[k], atab_a[k], atab_aa[k] = v, g1, g2
-    eta_el = np.array(tabs["eta_el"]["values"], float)
-    if variant == "sonneveldt":
-        ds = np.array(son["delta_Cm_ds"]["values"], float)
-    else:
-        ds = np.zeros((alpha.size, dh3.size))
-
-    def both(t, axis, grid):
-        g1 = matlab_gradient(t, grid, axis)
-        return g1, matlab_gradient(g1, grid, axis)
-
-    elev_a, elev_aa = both(elev, 1, alpha)
-    elev_e, elev_ee = both(elev, 2, dh1)
-    eta_el_e, eta_el_ee = both(eta_el, 0, dh1)
-    ds_a, ds_aa = both(ds, 0, alpha)
-    ds_e, ds_ee = both(ds, 1, dh3)
-    arrays = AeroTables(
-        alpha, dh1, dh3, elev, atab, eta_el, ds,
-        elev_a, elev_e, elev_aa, elev_ee, atab_a, atab_aa, eta_el_e, eta_el_ee, ds_a, ds_e, ds_aa, ds_ee,
-    )
-    for a in arrays:
-        a.setflags(write=False)
-    return arrays
+        tab[LEF_X + n, :, 0], tab[ALPHA_A0 + n, :, 0], tab[ALPHA_AA0 + n, :, 0] = v, g1, g2
+    grid = np.full((3, alpha.size), np.nan)
+    grid[G_ALPHA] = alpha
+    grid[G_DH1, :5] = dh1
+    grid[G_DH3, :7] = dh3
+    tab.setflags(write=False)
+    grid.setflags(write=False)
+    return AeroTables(tab, grid)
 
 
 @lru_cache(maxsize=None)
@@ -165,8 +183,7 @@ def engine_tables() -> EngineTables:
     """Thrust map of A-04: idle / military / maximum on the 0, 0.77, 1.0 throttle grid."""
     e = raw_data()["engine"]
     thrust = np.array([e["thrust_idle_N"], e["thrust_mil_N"], e["thrust_max_N"]], float)
-    t = EngineTables(np.array(e["altitude_m"], float), np.array(e["mach"], float), thrust,
-                     np.array([0.0, 0.77, 1.0]))
-    for a in t:
-        a.setflags(write=False)
-    return t
+    grid = np.array([e["altitude_m"], e["mach"]], float)
+    thrust.setflags(write=False)
+    grid.setflags(write=False)
+    return EngineTables(thrust, grid)
