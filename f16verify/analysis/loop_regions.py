@@ -1,0 +1,71 @@
+"""Parameter space maps of the loops: their characteristic polynomial in two chosen gains.
+
+The characteristic polynomial is that of the error loop of the block model
+(:func:`.linear_models.characteristic_polynomial`), i.e. the reference-model poles are
+excluded as in the worked example (4.31)-(4.33).  Any two gains of the loop can be chosen;
+all others stay at their published (or supplied) values -- so the same function serves the
+design of gains for loops without published ones (gamma3 RD-3, nz2 RD-2) once starting
+values are supplied.  Several actuator models give a robust (intersected) region.
+"""
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+from ..errors import UsageError
+from ..fcs.loops import loop as _loop
+from ..plant.actuators import Actuator
+from .linear_models import GAIN_NAMES, InnerReferenceModel, build_model, characteristic_polynomial
+from .parameter_space import AffinePolynomial, RegionMap, map_region
+from .variants import inner_options
+
+DEFAULT_PARAMS = {1: ("Kp", "Ki"), 2: ("Kp1", "Kp2"), 3: ("Kp1", "Kp2")}
+
+
+def parse_params(loop_id: str, params: str | Sequence[str] | None) -> tuple[str, str]:
+    """Two distinct gain names of the loop (default: Kp, Ki for RD-1; Kp1, Kp2 otherwise)."""
+    rd = _loop(loop_id).relative_degree
+    valid = GAIN_NAMES[rd]
+    if params is None:
+        return DEFAULT_PARAMS[rd]
+    names = [p.strip() for p in params.split(",")] if isinstance(params, str) else [str(p) for p in params]
+    if len(names) != 2 or names[0] == names[1] or any(n not in valid for n in names):
+        raise UsageError(f"malformed params {','.join(names)!r} for {loop_id}; give two of: {', '.join(valid)}")
+    return names[0], names[1]
+
+
+def loop_polynomial(loop_id: str, params: Sequence[str] | str | None = None, *, situation: str = "no_pch",
+                    gains: Mapping[str, float] | None = None, rm_coefficients: Sequence[float] | None = None,
+                    actuator: Actuator | None = None, rd2_integrator_on: str = "de",
+                    inner: InnerReferenceModel | None = None) -> tuple[AffinePolynomial, tuple[float, float]]:
+    """Characteristic polynomial of a loop as an affine function of two gains, and the design point."""
+    names = parse_params(loop_id, params)
+    if situation == "next_inner_rm" and inner is None:
+        options = inner_options(loop_id)
+        if not options:
+            raise UsageError(f"{loop_id} has no inner loop; situation next_inner_rm does not apply")
+        inner = options[0][1]
+    model = build_model(loop_id, situation, gains=gains, rm_coefficients=rm_coefficients, actuator=actuator,
+                        inner=inner, rd2_integrator_on=rd2_integrator_on)
+    g = model.gain_dict
+    design = (g[names[0]], g[names[1]])
+    label = f"{model.actuator.name} w0={model.actuator.w0:g} zeta={model.actuator.zeta:g}"
+
+    def coefficients(k1: float, k2: float):
+        return characteristic_polynomial(model.with_gains(**{names[0]: k1, names[1]: k2}))
+
+    return AffinePolynomial.from_function(coefficients, design, name=label, names=names), design
+
+
+def loop_region(loop_id: str, boundary: str = "imag", params: Sequence[str] | str | None = None, *,
+                situation: str = "no_pch", gains: Mapping[str, float] | None = None,
+                rm_coefficients: Sequence[float] | None = None, actuators: Sequence[Actuator] | None = None,
+                rd2_integrator_on: str = "de", inner: InnerReferenceModel | None = None,
+                window=None, resolution: int = 121) -> RegionMap:
+    """The Γ-admissible region of two gains of ``loop_id`` (intersected over ``actuators``)."""
+    names = parse_params(loop_id, params)
+    polys, design = [], None
+    for act in (actuators or [None]):
+        p, design = loop_polynomial(loop_id, names, situation=situation, gains=gains, rm_coefficients=rm_coefficients,
+                                    actuator=act, rd2_integrator_on=rd2_integrator_on, inner=inner)
+        polys.append(p)
+    return map_region(polys, boundary, design_point=design, params=names, window=window, resolution=resolution)
