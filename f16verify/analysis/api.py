@@ -1,0 +1,139 @@
+"""Public entry point of the linear analysis: :func:`analyse_loop` (schema of ``stability --json``).
+
+Returned dict (stable; extra keys may be added, none removed)::
+
+    {"loop": id, "table": int|None, "relative_degree": r, "actuator": name,
+     "gains": {...}, "reference_model": [a0, ...],
+     "situations": [{"name": "no_pch"|"next_inner_rm"|"pch",
+                     "variant": "as_published"|"corrected",
+                     "structure": str, "inner_rm": str|None, "rd2_integrator_on": "de"|"e"|None,
+                     "zeros": [[re, im], ...], "poles": [[re, im], ...],
+                     "published": {"zeros": [...], "poles": [...]} | None,
+                     "agrees": bool|None, "max_abs_error": float|None, "hurwitz": bool,
+                     "causes": [str, ...], "expected_deviation": str|None, "note": str}],
+     "region": {"boundary", "params", "design_point", "inside", "margin", "rrb", "crb", "irb", ...}}
+
+``agrees``/``max_abs_error`` are None where nothing is published (gamma3, nz2, or gains that
+differ from the printed ones).
+"""
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import UsageError
+from ..fcs.loops import loop as _loop
+from ..plant.actuators import Actuator
+from .causes import gain_fit, pair_causes
+from .inconsistencies import expected
+from .linear_models import GAIN_NAMES, RD2_INTEGRATOR, zeros_poles
+from .pole_tables import as_pairs, compare, fmt_list, published_entry
+from .variants import Variant, loop_variants
+
+
+def _custom(loop_id: str, gains: Mapping[str, float] | None, rm: Sequence[float] | None) -> bool:
+    spec = _loop(loop_id)
+    if rm is not None and (spec.reference_model is None or
+                           not np.allclose(rm, spec.reference_model.coefficients, rtol=1e-12)):
+        return True
+    published = dict(spec.gains or {})
+    return any(k not in published or float(v) != published[k] for k, v in (gains or {}).items())
+
+
+def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
+    """One row of the pole table: computed zeros/poles, the printed ones, agreement and causes."""
+    zeros, poles = zeros_poles(v.model)
+    table = _loop(loop_id).table
+    row = {"name": v.situation, "variant": v.variant, "structure": v.structure, "inner_rm": v.inner_description,
+           "rd2_integrator_on": v.model.rd2_integrator_on if v.model.relative_degree == 2 else None,
+           "zeros": as_pairs(zeros), "poles": as_pairs(poles), "published": None, "agrees": None,
+           "max_abs_error": None, "hurwitz": bool(np.all(poles.real < 0)), "causes": [],
+           "expected_deviation": None}
+    notes = []
+    pub, remark = published_entry(loop_id, v.situation) if compare_with_table else (None, "")
+    if pub is not None:
+        cz = compare(zeros, pub["zeros"], "zeros", pub["zeros_units"])
+        cp = compare(poles, pub["poles"], "poles", pub["poles_units"])
+        row["published"] = {"zeros": as_pairs(pub["zeros"]), "poles": as_pairs(pub["poles"])}
+        row["agrees"] = cz.agrees and cp.agrees
+        row["max_abs_error"] = round(max(cz.max_abs_error, cp.max_abs_error), 6)
+        if row["agrees"]:
+            notes.append(f"agrees with Table {table} (max |error| {row['max_abs_error']:.3f})")
+        for cmp in (cz, cp):
+            if cmp.agrees:
+                continue
+            if v.variant == "corrected":  # a different structure: no value-level cause search
+                row["causes"].append(f"{cmp.kind}: computed {fmt_list(cmp.computed)} vs printed "
+                                     f"{fmt_list(cmp.published)} (different structure)")
+            else:
+                causes, explained = pair_causes(cmp, poles)
+                if cmp.kind == "poles" and not explained:
+                    fit = gain_fit(v.model, pub["poles"], pub["poles_units"])
+                    if fit is not None:
+                        causes.append(fit.text(v.model.gain_dict))
+                row["causes"] += causes
+            label = expected(loop_id, v.situation, v.variant, cmp.kind)
+            if label:
+                row["expected_deviation"] = label
+        if not row["agrees"]:
+            notes.append(f"differs from Table {table}: " + "; ".join(row["causes"]))
+            if row["expected_deviation"]:
+                notes.append(f"documented as {row['expected_deviation'].split(':')[0]}")
+        if remark:
+            notes.append(remark)
+    elif compare_with_table is False and table is not None:
+        notes.append("computed with gains/reference model other than the printed ones: no table comparison")
+    if not row["hurwitz"]:
+        notes.append("UNSTABLE: poles " + fmt_list([p for p in poles if p.real >= 0], 3))
+    row["note"] = "; ".join(notes)
+    return row
+
+
+def _cross_reference(rows: list[dict]) -> None:
+    """Say which variant reproduces the table where both are computed."""
+    for r in rows:
+        if r["variant"] != "corrected" or r["published"] is None:
+            continue
+        ref = next((x for x in rows if x["name"] == r["name"] and x["variant"] == "as_published"), None)
+        if ref is not None and ref["agrees"] and not r["agrees"]:
+            r["note"] = (f"the as_published variant ({ref['structure']}) reproduces the table, this one does not; "
+                         + r["note"])
+
+
+def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | str | None = None,
+                 rd2_integrator_on: str = "de", *, gains: Mapping[str, float] | None = None,
+                 rm_coefficients: Sequence[float] | None = None, actuators: Sequence[Actuator] | None = None,
+                 region: bool = True) -> dict:
+    """Linear analysis of one loop: pole table of every situation/variant and the Γ-region.
+
+    ``boundary``: Γ spec (see :mod:`.gamma_regions`); ``params``: two gain names for the
+    parameter plane (default Kp,Ki / Kp1,Kp2); ``rd2_integrator_on``: RD-2 controller whose
+    characteristic polynomial is mapped (the pole table always shows both forms for RD-2
+    loops); ``gains``/``rm_coefficients``: override or supply gains and reference model (required
+    for gamma3, nz2); ``actuators``: several actuator models intersect the region.
+    Raises :class:`UsageError` for unknown loops, malformed options, missing gains.
+    """
+    spec = _loop(loop_id)
+    if rd2_integrator_on not in RD2_INTEGRATOR:
+        raise UsageError(f"rd2_integrator_on must be one of {', '.join(RD2_INTEGRATOR)}")
+    if spec.gains is None and not gains:
+        raise UsageError(f"loop {loop_id} has no published gains (thesis §{spec.thesis_section}, not designed); "
+                         f"supply {', '.join(GAIN_NAMES[spec.relative_degree])} and the reference model "
+                         f"a0..a{spec.relative_degree - 1}")
+    custom = _custom(loop_id, gains, rm_coefficients)
+    variants = loop_variants(loop_id, gains=gains, rm_coefficients=rm_coefficients,
+                             actuator=actuators[0] if actuators and len(actuators) == 1 else None)
+    rows = [situation_row(loop_id, v, compare_with_table=not custom and spec.table is not None) for v in variants]
+    _cross_reference(rows)
+    model = variants[0].model
+    out = {"loop": loop_id, "table": spec.table, "relative_degree": spec.relative_degree,
+           "actuator": model.actuator.name, "gains": model.gain_dict,
+           "reference_model": list(model.rm_coefficients), "situations": rows, "region": None}
+    if region:
+        from .loop_regions import loop_region
+
+        out["region"] = loop_region(loop_id, boundary, params, gains=gains, rm_coefficients=rm_coefficients,
+                                    actuators=actuators, rd2_integrator_on=rd2_integrator_on).to_dict()
+        out["region"]["rd2_integrator_on"] = rd2_integrator_on if spec.relative_degree == 2 else None
+    return out
