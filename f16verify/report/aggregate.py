@@ -1,0 +1,112 @@
+"""Verdict aggregation: checks → case verdict, checks → requirement table, cases → summary.
+
+Pure functions over plain dicts (``Check.to_dict()`` records and case dicts of the
+``f16verify-results/1`` document); :class:`~f16verify.verify.checks.Check` objects are
+accepted wherever a check dict is.
+
+Rules (brief of the report writers):
+
+* case: FAIL if any check FAILs, else DEVIATION if any DEVIATION, else PASS if any PASS,
+  else INFO (only INFO checks, or none). A case whose run ended in ``error`` is FAIL; a
+  ``stopped`` case without any check is FAIL too (nothing was verified and the run broke off).
+* requirement: the worst verdict over all checks naming it, in all cases
+  (FAIL > DEVIATION > PASS > INFO); ``NOT TESTED`` when no check names it.
+* summary: check counts per verdict; overall verdict FAIL if any case is FAIL, else PASS.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS, VERDICTS
+
+NOT_TESTED = "NOT TESTED"
+# higher = worse; used for "worst over" reductions
+SEVERITY = {INFO: 0, PASS: 1, DEVIATION: 2, FAIL: 3}
+CASE_STATUSES = ("completed", "stopped", "error")
+
+
+def _as_dict(check: Any) -> Mapping[str, Any]:
+    return check if isinstance(check, Mapping) else check.to_dict()
+
+
+def check_verdict(check: Any) -> str:
+    """The verdict of one check record, validated against the known verdicts."""
+    v = _as_dict(check).get("verdict")
+    if v not in VERDICTS:
+        raise ValueError(f"unknown verdict {v!r} in check {_as_dict(check).get('name')!r}")
+    return v
+
+
+def worst(verdicts: Iterable[str]) -> str | None:
+    """Worst of the given verdicts (FAIL > DEVIATION > PASS > INFO); None for none."""
+    best: str | None = None
+    for v in verdicts:
+        if v not in SEVERITY:
+            raise ValueError(f"unknown verdict {v!r}")
+        if best is None or SEVERITY[v] > SEVERITY[best]:
+            best = v
+    return best
+
+
+def case_verdict(checks: Sequence[Any], status: str = "completed") -> str:
+    """Verdict of a case from its checks (and its run status)."""
+    if status not in CASE_STATUSES:
+        raise ValueError(f"unknown case status {status!r}; expected one of {CASE_STATUSES}")
+    verdict = worst(check_verdict(c) for c in checks)
+    if status == "error" or (status == "stopped" and verdict is None):
+        return FAIL
+    return verdict or INFO
+
+
+def requirement_table(cases: Sequence[Mapping[str, Any]],
+                      requirements: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """One row per requirement: ``id, group, claim, source, verdict, cases, checks, declared_in``.
+
+    ``cases`` lists (in case order) the cases with at least one check naming the
+    requirement, ``checks`` counts those checks, ``declared_in`` lists cases that name the
+    requirement in their ``requirements`` without any check for it. Requirement ids that
+    checks use but the register lacks are appended (sorted) so that nothing is dropped.
+    """
+    rows: dict[str, dict[str, Any]] = {}
+    for r in requirements:
+        rows[r["id"]] = {"id": r["id"], "group": r.get("group", ""), "claim": r.get("claim", ""),
+                         "source": r.get("source", ""), "verdict": NOT_TESTED, "cases": [], "checks": 0,
+                         "declared_in": []}
+    unknown: dict[str, dict[str, Any]] = {}
+    verdicts: dict[str, list[str]] = {}
+    for case in cases:
+        for c in case.get("checks", []):
+            c = _as_dict(c)
+            rid = c["requirement"]
+            row = rows.get(rid) or unknown.setdefault(rid, {
+                "id": rid, "group": "not in the requirement register", "claim": "(not in the requirement register)",
+                "source": "", "verdict": NOT_TESTED, "cases": [], "checks": 0, "declared_in": []})
+            row["checks"] += 1
+            if case["id"] not in row["cases"]:
+                row["cases"].append(case["id"])
+            verdicts.setdefault(rid, []).append(check_verdict(c))
+    table = list(rows.values()) + [unknown[k] for k in sorted(unknown)]
+    by_id = {row["id"]: row for row in table}
+    for case in cases:
+        for rid in case.get("requirements", []):
+            row = by_id.get(rid)
+            if row is not None and case["id"] not in row["cases"] and case["id"] not in row["declared_in"]:
+                row["declared_in"].append(case["id"])
+    for row in table:
+        row["verdict"] = worst(verdicts.get(row["id"], [])) or NOT_TESTED
+    return table
+
+
+def summary(cases: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Counts of cases and checks per verdict, and the overall verdict (FAIL if any case FAILs)."""
+    counts = {v: 0 for v in (PASS, FAIL, DEVIATION, INFO)}
+    n_checks = 0
+    failed = False
+    for case in cases:
+        checks = case.get("checks", [])
+        for c in checks:
+            counts[check_verdict(c)] += 1
+            n_checks += 1
+        failed |= case_verdict(checks, case.get("status", "completed")) == FAIL
+    return {"cases": len(cases), "checks": n_checks, **counts, "verdict": FAIL if failed else PASS}
