@@ -1,0 +1,66 @@
+"""Optional PDF output through WeasyPrint (extra ``pdf``).
+
+:func:`write_pdf` never raises: when WeasyPrint or its system libraries are missing, or the
+rendering fails, it returns a false :class:`PdfResult` whose ``message`` says what to do.
+The renderer may read local files and ``data:`` URLs only — no network.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+INSTALL_HINT = ("install it with: pip install 'f16verify[pdf]'  (WeasyPrint), and on Debian/Ubuntu the system "
+                "libraries: apt-get install libpango-1.0-0 libpangoft2-1.0-0 fonts-dejavu-core")
+LOCAL_SCHEMES = ("file", "data")
+
+
+@dataclass(frozen=True)
+class PdfResult:
+    """Outcome of :func:`write_pdf`; true when the PDF was written."""
+    ok: bool
+    message: str = ""
+    seconds: float = 0.0
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+
+def _import_weasyprint():
+    """The weasyprint module, or an error message (ImportError: package; OSError: pango/cairo libraries)."""
+    try:
+        import weasyprint
+    except ImportError as exc:
+        return None, f"PDF not written: WeasyPrint is not installed ({exc}); {INSTALL_HINT}"
+    except OSError as exc:
+        return None, f"PDF not written: WeasyPrint cannot load its system libraries ({exc}); {INSTALL_HINT}"
+    return weasyprint, ""
+
+
+def _local_fetcher(weasyprint):
+    """A URL fetcher restricted to file: and data: URLs (API of WeasyPrint ≥ 68, else the older function API)."""
+    if hasattr(weasyprint, "URLFetcher"):
+        return weasyprint.URLFetcher(allowed_protocols=set(LOCAL_SCHEMES))
+
+    def fetch(url: str, *args, **kwargs):
+        if url.split(":", 1)[0].lower() not in LOCAL_SCHEMES:
+            raise ValueError(f"refusing to fetch non-local URL {url}")
+        return weasyprint.default_url_fetcher(url, *args, **kwargs)
+    return fetch
+
+
+def write_pdf(html_path: Path, pdf_path: Path) -> PdfResult:
+    """Render the HTML report ``html_path`` to ``pdf_path`` (A4, print media)."""
+    weasyprint, message = _import_weasyprint()
+    if weasyprint is None:
+        return PdfResult(False, message)
+    html_path, pdf_path = Path(html_path), Path(pdf_path)
+    start = time.perf_counter()
+    try:
+        doc = weasyprint.HTML(filename=str(html_path), base_url=str(html_path.parent.resolve()) + "/",
+                              url_fetcher=_local_fetcher(weasyprint), media_type="print")
+        doc.write_pdf(str(pdf_path))
+    except Exception as exc:  # a report must not crash on its optional PDF
+        return PdfResult(False, f"PDF not written: WeasyPrint failed ({type(exc).__name__}: {exc})")
+    elapsed = time.perf_counter() - start
+    return PdfResult(True, f"PDF written to {pdf_path} in {elapsed:.2f} s", elapsed)

@@ -1,0 +1,115 @@
+"""Write a results document to a report folder: results.json, junit.xml, index.html, report.pdf.
+
+Every writer works from the JSON round trip of the document, so a later
+``f16verify report results.json`` (:func:`rerender`) reproduces index.html and junit.xml
+byte for byte.
+"""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from .html import render_html, validate
+from .junit import write_junit
+from .pdf import write_pdf
+
+RESULTS, JUNIT, HTML, PDF = "results.json", "junit.xml", "index.html", "report.pdf"
+
+
+def to_json_value(x: Any) -> Any:
+    """``x`` with NaN/±inf → None, tuples → lists, numpy scalars/arrays → Python values, Paths → str."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if x is None or isinstance(x, (bool, int, str)):
+        return x
+    if isinstance(x, Mapping):
+        return {str(k): to_json_value(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [to_json_value(v) for v in x]
+    if isinstance(x, Path):
+        return x.as_posix()
+    if hasattr(x, "tolist"):  # numpy scalar or array
+        return to_json_value(x.tolist())
+    if hasattr(x, "to_dict"):  # a Check that was not converted
+        return to_json_value(x.to_dict())
+    raise TypeError(f"cannot write {type(x).__name__} to results.json")
+
+
+def dumps(doc: Mapping[str, Any]) -> str:
+    """Strict JSON text of the document (sorted keys, indent 1, no NaN/Infinity)."""
+    return json.dumps(to_json_value(doc), sort_keys=True, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def referenced_files(doc: Mapping[str, Any]) -> list[str]:
+    """Relative paths of the figure and time-series files the document refers to (sorted, unique)."""
+    files = set()
+    for case in doc.get("cases", []):
+        files.update(f["file"] for f in case.get("figures", []))
+        if case.get("timeseries"):
+            files.add(case["timeseries"])
+    return sorted(files)
+
+
+def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool) -> dict[str, Path | str]:
+    out: dict[str, Path | str] = {"json": out_dir / RESULTS}
+    (out_dir / RESULTS).write_text(text, encoding="utf-8")
+    out["junit"] = write_junit(doc, out_dir / JUNIT)
+    (out_dir / HTML).write_text(render_html(doc, out_dir), encoding="utf-8")
+    out["html"] = out_dir / HTML
+    if pdf:
+        result = write_pdf(out_dir / HTML, out_dir / PDF)
+        if result:
+            out["pdf"] = out_dir / PDF
+        out["pdf_message"] = result.message
+    return out
+
+
+def write_report(doc: Mapping[str, Any], out_dir: Path, pdf: bool = False) -> dict[str, Path | str]:
+    """Write the report files of ``doc`` into ``out_dir`` (figures must already be there).
+
+    Returns the written paths under ``json``, ``junit``, ``html`` and (if written) ``pdf``;
+    with ``pdf=True`` also ``pdf_message`` (how long it took, or why there is no PDF).
+    """
+    out_dir = Path(out_dir)
+    validate(doc)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    text = dumps(doc)
+    return _render(json.loads(text), text, out_dir, pdf)
+
+
+def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False) -> dict[str, Path | str]:
+    """Re-render a report from its results.json without re-running anything.
+
+    Figure and time-series paths are relative to the JSON's folder; when ``out_dir`` is
+    another folder they are copied there (missing files are listed under ``missing``, and
+    the HTML shows them as unavailable).
+    """
+    results_json = Path(results_json)
+    src = results_json.resolve().parent
+    out_dir = Path(out_dir) if out_dir is not None else src
+    doc = json.loads(results_json.read_text(encoding="utf-8"))
+    validate(doc)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    missing = []
+    if out_dir.resolve() == src:
+        missing = [rel for rel in referenced_files(doc) if not (src / rel).is_file()]
+    else:
+        for rel in referenced_files(doc):
+            source = (src / rel).resolve()
+            target = (out_dir / rel).resolve()
+            if not source.is_relative_to(src) or not target.is_relative_to(out_dir.resolve()):
+                missing.append(rel)  # a path leaving the report folder is not followed
+            elif source.is_file():
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(source, target)
+            else:
+                missing.append(rel)
+    text = dumps(doc)
+    out = _render(json.loads(text), text, out_dir, pdf)
+    if missing:
+        out["missing"] = ", ".join(missing)
+    return out
