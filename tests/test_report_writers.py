@@ -1,0 +1,299 @@
+"""Report writers on a synthetic results document built from real Check objects."""
+from __future__ import annotations
+
+import json
+import re
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from f16verify.report import aggregate, registry
+from f16verify.report.html import render_html, template_dir
+from f16verify.report.junit import junit_xml
+from f16verify.report.pdf import write_pdf
+from f16verify.report.svg import FigureError, clean_svg
+from f16verify.report.writer import dumps, rerender, write_report
+from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS, Check, judge
+
+WEIRD = 'ratio <e> & "quoted" \'x\''
+
+
+def _svg_figure(path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(4, 2.5))
+    ax.plot([0, 1, 2, 3], [0, 0.8, 1.0, 1.0], label="η")
+    ax.set_xlabel("t [s]")
+    ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format="svg", metadata={"Date": None})
+    plt.close(fig)
+
+
+def _case(cid, kind, checks, *, status="completed", reason="", figures=(), tables=(), timeseries=None,
+          assumptions=(), findings=()):
+    dicts = [c.to_dict() for c in checks]
+    return {"id": cid, "title": f"title of {cid}", "kind": kind, "purpose": f"purpose of {cid}",
+            "thesis_refs": ["§2.2.1"], "requirements": sorted({c.requirement for c in checks}),
+            "assumptions": list(assumptions), "setup": {"h": 1e-4, "duration_s": 3, "limits": True,
+                                                         "loops": ["q1", "V1"]},
+            "status": status, "reason": reason, "verdict": aggregate.case_verdict(dicts, status),
+            "wall_time_s": 0.25, "checks": dicts, "figures": list(figures), "tables": list(tables),
+            "timeseries": timeseries, "findings": list(findings)}
+
+
+def make_document(out: Path) -> dict:
+    _svg_figure(out / "cases" / "T-ACT-1" / "elevator.svg")
+    (out / "cases" / "T-ACT-1" / "timeseries.csv").write_text("t,eta\n0,0\n1,0.1\n", encoding="utf-8")
+    cases = [
+        _case("T-ACT-1", "actuator", [
+            judge("REQ-ACT-01", "elevator poles", [-37.2665, -10.7335], "info", None, unit="rad/s"),
+            judge("REQ-ACT-05", "rate saturation delay", 0.012345678, "<=", 0.1, unit="s", reference=0.0),
+            judge("REQ-ACT-07", "time to 50 % from idle", 1.28, "in", [5.0, 7.0], unit="s", reference=6.0,
+                  expected_deviation="I-12: the thesis' ≈6 s contradicts the Table 1 rate limit"),
+        ], figures=[{"file": "cases/T-ACT-1/elevator.svg", "caption": "Elevator step response"}],
+            tables=[{"title": "Rise times", "columns": ["actuator", "t_rise [s]", "limited"],
+                     "rows": [["elevator", 0.1234567, True], ["engine", 2.5, False]]}],
+            timeseries="cases/T-ACT-1/timeseries.csv", assumptions=["A-09", "R-24"], findings=["I-12"]),
+        _case("TAB-3", "stability", [
+            judge("REQ-TAB-03", "no-PCH zeros", [[-4.79, 0.0], [-0.21, 0.0]], "==", [[-39.06, 0.0], [-0.21, 0.0]],
+                  reference=[[-39.06, 0.0], [-0.21, 0.0]],
+                  expected_deviation="I-01: the printed −39.06 duplicates a pole; s²+5s+1 gives −4.79"),
+            judge("REQ-STAB-01", "published poles stable", True, "==", True),
+        ]),
+        _case("NDI-WEIRD", "inversion", [
+            Check("REQ-NDI-04", WEIRD, float("nan"), "in", [5, 20], "", None, FAIL, "error ratio <undefined> & NaN"),
+            Check("REQ-NDI-02", "max inversion error", float("inf"), "<=", 0.01, "rad/s²", None, FAIL, "diverged"),
+        ]),
+        _case("S5-1", "simulation", [], status="error", reason="RuntimeError: integrator <blew up> & stopped"),
+    ]
+    reqs = aggregate.requirement_table(cases, registry.requirements())
+    return {
+        "schema": "f16verify-results/1",
+        "tool": {"name": "f16verify", "version": "0.1.0", "git_revision": "abc1234"},
+        "environment": {"python": "3.11.7", "numpy": "2.0", "scipy": "1.14", "control": "0.10.1", "numba": "0.60",
+                        "platform": "Linux-test", "data_sha256": "0" * 64},
+        "started": "2026-05-09T10:00:00+00:00", "wall_time_s": 1.5,
+        "summary": aggregate.summary(cases), "requirements": reqs, "cases": cases,
+        "findings": [{"id": "I-12", "title": "Engine 50 % time", "text": "1.28 s computed vs ≈6 s printed",
+                      "cases": ["T-ACT-1"]}],
+    }
+
+
+@pytest.fixture()
+def report(tmp_path):
+    out = tmp_path / "run"
+    doc = make_document(out)
+    paths = write_report(doc, out, pdf=False)
+    return doc, out, paths
+
+
+def _junit(out: Path) -> ET.Element:
+    return ET.parse(out / "junit.xml").getroot()
+
+
+def test_results_json_is_strict_and_nan_becomes_null(report):
+    doc, out, paths = report
+    text = paths["json"].read_text(encoding="utf-8")
+
+    def refuse(token):
+        raise AssertionError(f"non-strict JSON constant {token}")
+    loaded = json.loads(text, parse_constant=refuse)
+    weird = next(c for c in loaded["cases"] if c["id"] == "NDI-WEIRD")["checks"]
+    assert weird[0]["value"] is None and weird[1]["value"] is None
+    assert list(loaded) == sorted(loaded)  # sorted keys
+    assert text.startswith('{\n "cases"')  # indent 1
+
+
+def test_json_and_junit_agree(report):
+    doc, out, _ = report
+    loaded = json.loads((out / "junit.xml").parent.joinpath("results.json").read_text(encoding="utf-8"))
+    root = _junit(out)
+    s = loaded["summary"]
+    status_cases = [c for c in loaded["cases"] if c["status"] == "error"]
+    assert int(root.get("tests")) == s["checks"] + len(status_cases)
+    assert int(root.get("failures")) == s["FAIL"] + len(status_cases)
+    assert [ts.get("name") for ts in root.findall("testsuite")] == [c["id"] for c in loaded["cases"]]
+    for case, suite in zip(loaded["cases"], root.findall("testsuite")):
+        tcs = suite.findall("testcase")
+        assert int(suite.get("tests")) == len(tcs)
+        for check, tc in zip(case["checks"], tcs):
+            assert tc.get("name") == f"{check['requirement']} {check['name']}"
+            assert tc.get("classname") == f"f16verify.{case['id']}"
+            assert (tc.find("failure") is not None) == (check["verdict"] == FAIL)
+            assert tc.find("properties/property").get("value") == check["verdict"]
+
+
+def test_error_case_without_checks_has_failing_testcase(report):
+    _, out, _ = report
+    suite = next(s for s in _junit(out).findall("testsuite") if s.get("name") == "S5-1")
+    (tc,) = suite.findall("testcase")
+    failure = tc.find("failure")
+    assert failure is not None and "integrator <blew up> & stopped" in failure.get("message")
+    assert suite.get("failures") == "1"
+
+
+def test_fail_is_marked_everywhere(report):
+    doc, out, _ = report
+    loaded = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert loaded["summary"]["verdict"] == FAIL and loaded["summary"]["FAIL"] == 2
+    case = next(c for c in loaded["cases"] if c["id"] == "NDI-WEIRD")
+    assert case["verdict"] == FAIL and case["checks"][0]["passed"] is False
+    req = next(r for r in loaded["requirements"] if r["id"] == "REQ-NDI-04")
+    assert req["verdict"] == FAIL and req["cases"] == ["NDI-WEIRD"]
+    html = (out / "index.html").read_text(encoding="utf-8")
+    row = re.search(r'<tr class="v-fail">\s*<td><a href="#req-REQ-NDI-04">REQ-NDI-04</a></td>.*?</tr>', html, re.S)
+    assert row and "FAIL</span>" in row.group(0)
+    assert "Overall verdict" in html and re.search(r'<title>[^<]*FAIL</title>', html)
+    tc = next(t for t in _junit(out).iter("testcase") if t.get("name").startswith("REQ-NDI-04"))
+    assert tc.find("failure").get("message").startswith("value — vs threshold ∈ [5, 20]")
+
+
+def test_html_lists_every_case_and_requirement(report):
+    doc, out, _ = report
+    html = (out / "index.html").read_text(encoding="utf-8")
+    for case in doc["cases"]:
+        assert f'id="case-{case["id"]}"' in html
+    for req in registry.requirements():
+        assert f'id="req-{req["id"]}"' in html
+    # a requirement without any check is flagged NOT TESTED in the traceability matrix
+    row = re.search(r'<tr id="req-REQ-SIM-11" class="v-not-tested">.*?</tr>', html, re.S)
+    assert row and "NOT TESTED" in row.group(0)
+
+
+def test_deviation_shows_explanation(report):
+    _, out, _ = report
+    html = (out / "index.html").read_text(encoding="utf-8")
+    section = html[html.index('id="findings"'):html.index('id="registers"')]
+    assert "I-01: the printed −39.06 duplicates a pole" in section
+    assert "I-12: the thesis&#39; ≈6 s contradicts the Table 1 rate limit" in section
+    tc = next(t for t in _junit(out).iter("testcase") if t.get("name") == "REQ-TAB-03 no-PCH zeros")
+    assert tc.find("failure") is None and "I-01" in tc.find("system-out").text
+    assert tc.find("properties/property").get("value") == DEVIATION
+
+
+def test_escaping_of_special_characters(report):
+    _, out, _ = report
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "ratio &lt;e&gt; &amp; &#34;quoted&#34; &#39;x&#39;" in html
+    assert "<e>" not in html and "<blew up>" not in html
+    names = [t.get("name") for t in _junit(out).iter("testcase")]
+    assert f"REQ-NDI-04 {WEIRD}" in names
+    raw = (out / "junit.xml").read_text(encoding="utf-8")
+    assert "&lt;e&gt; &amp;" in raw
+
+
+def test_html_is_self_contained(report):
+    _, out, _ = report
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "<svg" in html and "Elevator step response" in html
+    for bad in ('src="http', "<link", "<img", "<script", "url(http", "@import"):
+        assert bad not in html
+    assert not re.search(r'(src|href)="(https?:)?//', html)
+
+
+def test_same_input_same_bytes_and_rerender(report, tmp_path):
+    doc, out, _ = report
+    first = {n: (out / n).read_bytes() for n in ("index.html", "junit.xml", "results.json")}
+    again = tmp_path / "again"
+    make_document(again)
+    write_report(doc, again)
+    assert {n: (again / n).read_bytes() for n in first} == first
+    # re-render in place and into a fresh folder: identical files, referenced files copied along
+    rerender(out / "results.json")
+    assert {n: (out / n).read_bytes() for n in first} == first
+    moved = tmp_path / "moved"
+    paths = rerender(out / "results.json", moved)
+    assert {n: (moved / n).read_bytes() for n in first} == first
+    assert (moved / "cases/T-ACT-1/elevator.svg").is_file() and (moved / "cases/T-ACT-1/timeseries.csv").is_file()
+    assert "missing" not in paths
+
+
+def test_rerender_reports_missing_figure(report, tmp_path):
+    _, out, _ = report
+    (out / "cases/T-ACT-1/elevator.svg").unlink()
+    paths = rerender(out / "results.json", tmp_path / "other")
+    assert paths["missing"] == "cases/T-ACT-1/elevator.svg"
+    html = (tmp_path / "other" / "index.html").read_text(encoding="utf-8")
+    assert "Figure not available: figure file &#39;cases/T-ACT-1/elevator.svg&#39; not found" in html
+
+
+def test_figure_ids_are_made_unique_and_external_refs_refused():
+    svg = ('<?xml version="1.0"?><!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "x.dtd">'
+           '<svg xmlns="http://www.w3.org/2000/svg"><metadata>2026-01-01</metadata><defs><clipPath id="p1">'
+           '<rect/></clipPath></defs><g clip-path="url(#p1)"><use href="#p1"/></g></svg>')
+    a, b = clean_svg(svg, "f1"), clean_svg(svg, "f2")
+    assert 'id="f1-1"' in a and "url(#f1-1)" in a and 'href="#f1-1"' in a and 'id="f2-1"' in b
+    assert "<?xml" not in a and "DOCTYPE" not in a and "metadata" not in a
+    with pytest.raises(FigureError):
+        clean_svg('<svg><image href="http://example.org/x.png"/></svg>', "f")
+    with pytest.raises(FigureError):
+        clean_svg("<html></html>", "f")
+
+
+def test_render_rejects_other_schema(tmp_path):
+    with pytest.raises(ValueError, match="schema"):
+        render_html({"schema": "other/1"}, tmp_path)
+
+
+def test_templates_found_in_repository():
+    assert template_dir() == Path(__file__).resolve().parents[1] / "templates"
+
+
+def test_pdf_without_weasyprint_returns_false(report, monkeypatch):
+    _, out, _ = report
+    monkeypatch.setitem(sys.modules, "weasyprint", None)  # makes `import weasyprint` raise ImportError
+    result = write_pdf(out / "index.html", out / "report.pdf")
+    assert not result and result.ok is False
+    assert "pip install 'f16verify[pdf]'" in result.message
+    assert "apt-get install libpango-1.0-0 libpangoft2-1.0-0 fonts-dejavu-core" in result.message
+    assert not (out / "report.pdf").exists()
+
+
+def test_pdf_with_missing_system_libraries_returns_false(report, monkeypatch):
+    _, out, _ = report
+
+    class BrokenPango:
+        def find_spec(self, name, path=None, target=None):
+            if name == "weasyprint":
+                raise OSError("cannot load library 'libpango-1.0-0'")
+            return None
+    monkeypatch.delitem(sys.modules, "weasyprint", raising=False)
+    monkeypatch.setattr(sys, "meta_path", [BrokenPango(), *sys.meta_path])
+    result = write_pdf(out / "index.html", out / "report.pdf")
+    assert not result and "system libraries" in result.message and "libpangoft2-1.0-0" in result.message
+
+
+def test_write_report_pdf_message_when_unavailable(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    doc = make_document(out)
+    monkeypatch.setitem(sys.modules, "weasyprint", None)
+    paths = write_report(doc, out, pdf=True)
+    assert "pdf" not in paths and "pip install" in paths["pdf_message"]
+    assert paths["html"].is_file()
+
+
+def test_pdf_is_written_when_weasyprint_works(report):
+    pytest.importorskip("weasyprint", exc_type=ImportError)
+    _, out, _ = report
+    result = write_pdf(out / "index.html", out / "report.pdf")
+    assert result, result.message
+    assert (out / "report.pdf").read_bytes().startswith(b"%PDF")
+
+
+def test_dumps_converts_tuples_and_numpy_values():
+    np = pytest.importorskip("numpy")
+    text = dumps({"b": (1, np.float64("nan")), "a": np.array([1.5, np.inf]), "c": np.int64(3)})
+    assert json.loads(text) == {"a": [1.5, None], "b": [1, None], "c": 3}
+    with pytest.raises(TypeError):
+        dumps({"x": object()})
+
+
+def test_info_and_pass_counts_in_summary(report):
+    doc, _, _ = report
+    s = doc["summary"]
+    assert (s["cases"], s["checks"], s[PASS], s[FAIL], s[DEVIATION], s[INFO]) == (4, 7, 2, 2, 2, 1)
