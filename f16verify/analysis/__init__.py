@@ -1,0 +1,41 @@
+"""Linear stability analysis of the NDI loops (thesis Chapter 4, §4.2; spec Sec. 6.5-6.9, 7, 10.4-10.5).
+
+Public API (stable; imported lazily so that ``command.register`` stays cheap)::
+
+    analyse_loop(loop_id, boundary="imag", params=None, rd2_integrator_on="de", *,
+                 gains=None, rm_coefficients=None, actuators=None, region=True) -> dict
+    requirement_checks() -> list[Check]          # REQ-PSA-01..05, REQ-TAB-03..15, REQ-STAB-01..04
+    region_figure(loop_id="q1", boundary="imag", path=None, *, params=None, **kw) -> str (SVG)
+    loop_region(loop_id, boundary="imag", params=None, *, situation="no_pch", gains=None,
+                rm_coefficients=None, actuators=None, rd2_integrator_on="de", inner=None) -> RegionMap
+    loop_polynomial(loop_id, params=None, **same) -> (AffinePolynomial, design_point)
+    map_region(polys, boundary="imag", *, design_point, params=("k1", "k2"), window=None) -> RegionMap
+
+Modules: :mod:`.linear_models` (block models), :mod:`.variants` (situations and
+as_published/corrected structures), :mod:`.pole_tables` and :mod:`.causes` (comparison with
+Tables 3-11), :mod:`.gamma_regions`, :mod:`.parameter_space`, :mod:`.loop_regions`
+(parameter space approach), :mod:`.figures` (Fig. 33), :mod:`.requirements` (verdicts),
+:mod:`.command` (the ``stability`` CLI command).
+"""
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "analyse_loop": ".api",
+    "requirement_checks": ".requirements",
+    "region_figure": ".figures",
+    "loop_region": ".loop_regions",
+    "loop_polynomial": ".loop_regions",
+    "map_region": ".parameter_space",
+    "AffinePolynomial": ".parameter_space",
+    "RegionMap": ".parameter_space",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
