@@ -297,3 +297,11 @@ def test_info_and_pass_counts_in_summary(report):
     doc, _, _ = report
     s = doc["summary"]
     assert (s["cases"], s["checks"], s[PASS], s[FAIL], s[DEVIATION], s[INFO]) == (4, 7, 2, 2, 2, 1)
+
+
+def test_packaged_template_link_points_at_repository_templates():
+    # f16verify/report/_templates is a symlink to templates/, so that a wheel ships the same files
+    link = Path(__file__).resolve().parents[1] / "f16verify" / "report" / "_templates"
+    repo = Path(__file__).resolve().parents[1] / "templates"
+    for name in ("report.html.j2", "report.css"):
+        assert (link / name).resolve() == (repo / name).resolve()
