@@ -305,3 +305,28 @@ def test_packaged_template_link_points_at_repository_templates():
     repo = Path(__file__).resolve().parents[1] / "templates"
     for name in ("report.html.j2", "report.css"):
         assert (link / name).resolve() == (repo / name).resolve()
+
+
+def test_stale_pdf_is_removed_by_a_new_report_but_kept_by_rerender(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    doc = make_document(out)
+    (out / "report.pdf").write_bytes(b"%PDF old")
+    write_report(doc, out, pdf=False)
+    assert not (out / "report.pdf").exists()
+    (out / "report.pdf").write_bytes(b"%PDF same results")
+    rerender(out / "results.json")
+    assert (out / "report.pdf").read_bytes() == b"%PDF same results"
+    monkeypatch.setitem(sys.modules, "weasyprint", None)
+    paths = write_report(doc, out, pdf=True)  # asked for, could not be made: no stale PDF left behind
+    assert "pdf" not in paths and not (out / "report.pdf").exists()
+
+
+def test_svg_presentation_warnings_are_filtered():
+    import logging
+    from f16verify.report.pdf import _not_svg_noise
+
+    def rec(msg):
+        return logging.LogRecord("weasyprint", logging.WARNING, __file__, 1, msg, None, None)
+    assert not _not_svg_noise(rec("Ignored `stroke-width: 0.8` at 1:18, unknown property."))
+    assert _not_svg_noise(rec("Ignored `colour: red` at 1:1, unknown property."))
+    assert _not_svg_noise(rec("Failed to load image at file:///x.png"))

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +32,8 @@ def _time(t: Any) -> str:
     return f"{t:.3f}" if ok else "0.000"
 
 
-def _el(parent: ET.Element | None, tag: str, attrs: list[tuple[str, Any]] = (), text: str | None = None) -> ET.Element:
+def _el(parent: ET.Element | None, tag: str, attrs: Sequence[tuple[str, Any]] = (),
+        text: str | None = None) -> ET.Element:
     e = ET.Element(tag) if parent is None else ET.SubElement(parent, tag)
     for k, v in attrs:  # insertion order is the output order
         e.set(k, _text(v))

@@ -6,6 +6,8 @@ The renderer may read local files and ``data:`` URLs only — no network.
 """
 from __future__ import annotations
 
+import logging
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +15,14 @@ from pathlib import Path
 INSTALL_HINT = ("install it with: pip install 'f16verify[pdf]'  (WeasyPrint), and on Debian/Ubuntu the system "
                 "libraries: apt-get install libpango-1.0-0 libpangoft2-1.0-0 fonts-dejavu-core")
 LOCAL_SCHEMES = ("file", "data")
+# WeasyPrint draws inline SVG itself but also reads its style attributes as HTML CSS, warning once per
+# element about SVG presentation properties (tens of thousands of lines for a full report): drop those
+_SVG_PROPERTY_NOISE = re.compile(r"^Ignored `(fill|stroke|clip|marker|stop|paint-order|shape-rendering)[\w-]*:"
+                                 r".*unknown property")
+
+
+def _not_svg_noise(record: logging.LogRecord) -> bool:
+    return not _SVG_PROPERTY_NOISE.match(record.getMessage())
 
 
 @dataclass(frozen=True)
@@ -56,11 +66,15 @@ def write_pdf(html_path: Path, pdf_path: Path) -> PdfResult:
         return PdfResult(False, message)
     html_path, pdf_path = Path(html_path), Path(pdf_path)
     start = time.perf_counter()
+    logger = logging.getLogger("weasyprint")
+    logger.addFilter(_not_svg_noise)
     try:
         doc = weasyprint.HTML(filename=str(html_path), base_url=str(html_path.parent.resolve()) + "/",
                               url_fetcher=_local_fetcher(weasyprint), media_type="print")
         doc.write_pdf(str(pdf_path))
     except Exception as exc:  # a report must not crash on its optional PDF
         return PdfResult(False, f"PDF not written: WeasyPrint failed ({type(exc).__name__}: {exc})")
+    finally:
+        logger.removeFilter(_not_svg_noise)
     elapsed = time.perf_counter() - start
     return PdfResult(True, f"PDF written to {pdf_path} in {elapsed:.2f} s", elapsed)

@@ -54,8 +54,11 @@ def referenced_files(doc: Mapping[str, Any]) -> list[str]:
     return sorted(files)
 
 
-def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool) -> dict[str, Path | str]:
+def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool) -> dict[str, Path | str]:
     out: dict[str, Path | str] = {"json": out_dir / RESULTS}
+    if not (pdf or keep_old_pdf):
+        # a report.pdf of an earlier run next to new results would contradict them
+        (out_dir / PDF).unlink(missing_ok=True)
     (out_dir / RESULTS).write_text(text, encoding="utf-8")
     out["junit"] = write_junit(doc, out_dir / JUNIT)
     (out_dir / HTML).write_text(render_html(doc, out_dir), encoding="utf-8")
@@ -64,6 +67,8 @@ def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool) -> dict[st
         result = write_pdf(out_dir / HTML, out_dir / PDF)
         if result:
             out["pdf"] = out_dir / PDF
+        else:
+            (out_dir / PDF).unlink(missing_ok=True)
         out["pdf_message"] = result.message
     return out
 
@@ -72,13 +77,14 @@ def write_report(doc: Mapping[str, Any], out_dir: Path, pdf: bool = False) -> di
     """Write the report files of ``doc`` into ``out_dir`` (figures must already be there).
 
     Returns the written paths under ``json``, ``junit``, ``html`` and (if written) ``pdf``;
-    with ``pdf=True`` also ``pdf_message`` (how long it took, or why there is no PDF).
+    with ``pdf=True`` also ``pdf_message`` (how long it took, or why there is no PDF). A
+    report.pdf left in ``out_dir`` by an earlier run is removed when no new one is written.
     """
     out_dir = Path(out_dir)
     validate(doc)
     out_dir.mkdir(parents=True, exist_ok=True)
     text = dumps(doc)
-    return _render(json.loads(text), text, out_dir, pdf)
+    return _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=False)
 
 
 def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False) -> dict[str, Path | str]:
@@ -109,7 +115,8 @@ def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False)
             else:
                 missing.append(rel)
     text = dumps(doc)
-    out = _render(json.loads(text), text, out_dir, pdf)
+    # an existing report.pdf beside the same results stays valid: keep it unless a new one is asked for
+    out = _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=out_dir.resolve() == src)
     if missing:
         out["missing"] = ", ".join(missing)
     return out
