@@ -49,6 +49,7 @@ def _case(cid, kind, checks, *, status="completed", reason="", figures=(), table
 def make_document(out: Path) -> dict:
     _svg_figure(out / "cases" / "T-ACT-1" / "elevator.svg")
     (out / "cases" / "T-ACT-1" / "timeseries.csv").write_text("t,eta\n0,0\n1,0.1\n", encoding="utf-8")
+    (out / "cases" / "T-ACT-1" / "timeseries-second.csv").write_text("t,eta\n0,0\n", encoding="utf-8")
     cases = [
         _case("T-ACT-1", "actuator", [
             judge("REQ-ACT-01", "elevator poles", [-37.2665, -10.7335], "info", None, unit="rad/s"),
@@ -210,6 +211,7 @@ def test_same_input_same_bytes_and_rerender(report, tmp_path):
     paths = rerender(out / "results.json", moved)
     assert {n: (moved / n).read_bytes() for n in first} == first
     assert (moved / "cases/T-ACT-1/elevator.svg").is_file() and (moved / "cases/T-ACT-1/timeseries.csv").is_file()
+    assert (moved / "cases/T-ACT-1/timeseries-second.csv").is_file()  # unreferenced, but part of the case
     assert "missing" not in paths
 
 

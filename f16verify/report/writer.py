@@ -54,6 +54,16 @@ def referenced_files(doc: Mapping[str, Any]) -> list[str]:
     return sorted(files)
 
 
+def _case_files(doc: Mapping[str, Any], src: Path) -> list[str]:
+    """Further files in the cases' own folders ``cases/<id>/`` (e.g. the time series of a second run)."""
+    files = []
+    for case in doc.get("cases", []):
+        folder = src / "cases" / str(case["id"])
+        if folder.is_dir() and folder.resolve().is_relative_to(src):
+            files += [p.relative_to(src).as_posix() for p in sorted(folder.rglob("*")) if p.is_file()]
+    return files
+
+
 def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool) -> dict[str, Path | str]:
     out: dict[str, Path | str] = {"json": out_dir / RESULTS}
     if not (pdf or keep_old_pdf):
@@ -91,8 +101,9 @@ def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False)
     """Re-render a report from its results.json without re-running anything.
 
     Figure and time-series paths are relative to the JSON's folder; when ``out_dir`` is
-    another folder they are copied there (missing files are listed under ``missing``, and
-    the HTML shows them as unavailable).
+    another folder they are copied there, together with everything else in the cases'
+    ``cases/<id>/`` folders (referenced files that are missing are listed under ``missing``,
+    and the HTML shows them as unavailable).
     """
     results_json = Path(results_json)
     src = results_json.resolve().parent
@@ -104,7 +115,8 @@ def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False)
     if out_dir.resolve() == src:
         missing = [rel for rel in referenced_files(doc) if not (src / rel).is_file()]
     else:
-        for rel in referenced_files(doc):
+        referenced = referenced_files(doc)
+        for rel in sorted(set(referenced) | set(_case_files(doc, src))):
             source = (src / rel).resolve()
             target = (out_dir / rel).resolve()
             if not source.is_relative_to(src) or not target.is_relative_to(out_dir.resolve()):
@@ -112,7 +124,7 @@ def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False)
             elif source.is_file():
                 target.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(source, target)
-            else:
+            elif rel in referenced:
                 missing.append(rel)
     text = dumps(doc)
     # an existing report.pdf beside the same results stays valid: keep it unless a new one is asked for
