@@ -48,7 +48,7 @@ def _import_weasyprint():
 
 
 def _local_fetcher(weasyprint):
-    """A URL fetcher restricted to file: and data: URLs (API of WeasyPrint ≥ 68, else the older function API)."""
+    """A URL fetcher restricted to file: and data: URLs (URLFetcher class of recent WeasyPrint, else the function API)."""
     if hasattr(weasyprint, "URLFetcher"):
         return weasyprint.URLFetcher(allowed_protocols=set(LOCAL_SCHEMES))
 
