@@ -108,10 +108,14 @@ def _pole_function(model: LinearModel, name: str, g0: float):
 def gain_fit(model: LinearModel, published_poles: np.ndarray, units: np.ndarray | None = None) -> GainFit | None:
     """A single gain that reproduces all printed poles of ``model``'s situation, or None.
 
+    None as well when the printed gains already reproduce them.
+
     ``units``: last printed digits (:func:`.pole_tables.printed_units`) for the final check.
     """
     from scipy.optimize import minimize_scalar
 
+    if compare(zeros_poles(model)[1], published_poles, "poles", units).agrees:
+        return None  # the printed gains reproduce the printed poles: nothing to explain
     best = None
     for name, g0 in model.gains:
         if g0 == 0.0:
@@ -126,9 +130,9 @@ def gain_fit(model: LinearModel, published_poles: np.ndarray, units: np.ndarray 
         res = minimize_scalar(lambda g: _fit_cost(poles_of(g), published_poles), bounds=(lo, hi), method="bounded",
                               options={"xatol": 1e-6 * abs(g0)})
         fitted = float(res.x)
-        if abs(fitted - g0) <= 1e-3 * abs(g0):
-            continue  # the printed value itself is the best fit: no gain explains the difference
         value = float(f"{fitted:.2g}")
+        if value == g0 or abs(fitted - g0) <= 1e-3 * abs(g0):
+            continue  # the printed value itself is the best fit: no other gain explains anything
         check = compare(zeros_poles(model.with_gains(**{name: value}))[1], published_poles, "poles", units)
         if not check.agrees:
             value = float(f"{fitted:.3g}")

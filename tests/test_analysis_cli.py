@@ -1,0 +1,90 @@
+"""The ``stability`` command registered into a small local Typer app."""
+import json
+import re
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from f16verify.analysis.command import register
+
+ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+
+
+@pytest.fixture(scope="module")
+def app():
+    app = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+
+    @app.callback()
+    def _root() -> None:
+        """test app"""
+
+    register(app)
+    return app
+
+
+def run(app, *args):
+    result = CliRunner().invoke(app, ["stability", *args])
+    return result.exit_code, ANSI.sub("", result.stdout), ANSI.sub("", result.stderr)
+
+
+SITUATION_KEYS = {"name", "variant", "zeros", "poles", "published", "agrees", "max_abs_error", "note"}
+REGION_KEYS = {"boundary", "params", "design_point", "inside", "margin", "rrb", "crb", "irb"}
+
+
+def test_json_schema(app):
+    code, out, _ = run(app, "--loop", "alpha2", "--json")
+    assert code == 0
+    res = json.loads(out)
+    assert {"loop", "gains", "situations", "region"} <= set(res)
+    assert res["loop"] == "alpha2" and res["gains"] == {"Kp1": 30.0, "Kp2": 30.0, "Ki": 20.0}
+    for s in res["situations"]:
+        assert SITUATION_KEYS <= set(s)
+        assert s["name"] in ("no_pch", "next_inner_rm", "pch") and s["variant"] in ("as_published", "corrected")
+        assert all(len(p) == 2 for p in s["poles"])
+    assert REGION_KEYS <= set(res["region"])
+    assert res["region"]["params"] == ["Kp1", "Kp2"] and res["region"]["inside"] is True
+    assert all(len(p) == 2 for p in res["region"]["crb"])
+
+
+def test_json_all_is_a_list(app):
+    code, out, _ = run(app, "--loop", "all", "--json", "--no-region")
+    assert code == 0
+    res = json.loads(out)
+    assert [r["loop"] for r in res][:3] == ["q1", "V1", "theta1"] and len(res) == 11
+    gamma3 = next(r for r in res if r["loop"] == "gamma3")
+    assert gamma3["situations"] == [] and "no published gains" in gamma3["note"]
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--loop", "nosuch"], ["unknown loop", "q1", "nz2", "all"]),
+    (["--loop", "q1", "--boundary", "ellipse:2"], ["malformed boundary", "hyperbola:SIGMA,ZETA"]),
+    (["--loop", "q1", "--params", "Kp"], ["malformed params", "Kp, Ki"]),
+    (["--loop", "q1", "--gains", "Kp5"], ["malformed --gains"]),
+    (["--loop", "gamma3"], ["no published gains", "--gains", "--rm"]),
+    (["--loop", "q1", "--plot", "x.pdf"], [".svg or .png"]),
+])
+def test_usage_errors_exit_2_with_one_line(app, args, words):
+    code, out, err = run(app, *args)
+    assert code == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in err
+    for w in words:
+        assert w in lines[0]
+
+
+def test_text_output_and_plot(app, tmp_path):
+    svg = tmp_path / "fig33.svg"
+    code, out, _ = run(app, "--loop", "q1", "--plot", str(svg))
+    assert code == 0
+    assert "Table 3" in out and "duplicates the computed pole" in out and "INSIDE" in out
+    assert svg.read_text().lstrip().startswith("<?xml") and "<svg" in svg.read_text()
+
+
+def test_gamma3_with_supplied_gains(app):
+    code, out, _ = run(app, "--loop", "gamma3", "--gains", "Kp1=20,Ki1=1,Kp2=100,Ki2=5,Kp3=50", "--rm", "8,12,6",
+                       "--json")
+    assert code == 0
+    res = json.loads(out)
+    assert res["relative_degree"] == 3 and len(res["situations"]) == 2
+    assert res["region"]["params"] == ["Kp1", "Kp2"]
