@@ -3,21 +3,52 @@
 The plant, the on-board model and the closed-loop integrator are written in the
 subset of Python that numba compiles (scalars, numpy arrays, tuples).  They are
 decorated with :func:`njit` from here; ``F16VERIFY_NO_JIT=1`` runs them as plain
-Python (slow, but handy for a debugger or coverage).  Compiled code is cached on
-disk next to the modules, so only the first run on a machine pays the compile
-cost (the benchmarks report it).
+Python (slow, but handy for a debugger or coverage).
+
+Compiled code is cached on disk so that only the first run on a machine pays the
+compile cost (the benchmarks report it).  numba keys a cached function on its own
+source file only, not on the functions it calls in other modules, so an edited
+helper could leave a stale compiled caller behind.  The cache therefore lives in a
+folder named after a hash of every kernel source file of the package: any change
+gives a fresh cache.  ``NUMBA_CACHE_DIR`` set by the user still wins.
 """
 from __future__ import annotations
 
+import hashlib
 import os
+from pathlib import Path
+
+_PKG = Path(__file__).resolve().parent
+_KERNEL_DIRS = ("plant", "fcs", "sim")
+
+
+def _source_hash() -> str:
+    h = hashlib.sha256()
+    for sub in _KERNEL_DIRS:
+        for f in sorted((_PKG / sub).glob("*.py")):
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+    h.update((_PKG / "_jit.py").read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _cache_dir() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "f16verify", f"numba-{_source_hash()}")
+
 
 if os.environ.get("F16VERIFY_NO_JIT") == "1":  # pragma: no cover - debug aid
 
     def njit(func=None, **_kwargs):
-        return func if func is not None else (lambda f: f)
+        if func is not None:
+            return func
+        return lambda f: f
 
 else:
     import numba
+
+    if not os.environ.get("NUMBA_CACHE_DIR"):
+        numba.config.CACHE_DIR = _cache_dir()
 
     def njit(func=None, **kwargs):
         kwargs.setdefault("cache", True)
