@@ -42,18 +42,25 @@ def loop_law(code, nu, q, p, eta_ddot, nz1_thesis_denominator):
         return nu - q[AC.Q_SFZ] / (m * v)
     two_l_sfz = q[AC.Q_VDOT] / v * (2.0 * q[AC.Q_L] + q[AC.Q_SFZ])
     eta_term = q[AC.Q_ETADOT] * q[AC.Q_LETA]
-    if code == C.ALPHA2:  # (3.58), R-09
+    # lift damping L_q q' (zero unless the on-board option keeps it): the q-dot of the
+    # measurement in the q-commanding laws, an unknown on both sides in alpha2
+    damp = q[AC.Q_LQ] * q[AC.Q_QDOT]
+    if code == C.ALPHA2:
+        if p[AC.P_LIFT_DAMPING] > 0.5:  # alpha'' = c q' + rest, c = 1 - L_q/(mV)
+            c = 1.0 - q[AC.Q_LQ] / (m * v)
+            return (nu - (q[AC.Q_ADDOT] - c * q[AC.Q_QDOT])) / c
+        # (3.58), R-09
         return nu + (q[AC.Q_ADOT] * q[AC.Q_KALPHA] + two_l_sfz + eta_term
                      + q[AC.Q_GDOT] * m * g * math.sin(gam)) / (m * v)
     if code == C.GAMMA1:  # (3.62), R-11
         return alpha + (nu * m * v - (q[AC.Q_L] + q[AC.Q_T] * math.sin(alpha) - m * g * math.cos(gam))) / q[AC.Q_KALPHA]
     if code == C.GAMMA2:  # (3.66)
-        return (nu * m * v + q[AC.Q_GDOT] * (q[AC.Q_LA_PART] + q[AC.Q_SFX]) - eta_term - two_l_sfz) / q[AC.Q_KALPHA]
+        return (nu * m * v + q[AC.Q_GDOT] * (q[AC.Q_LA_PART] + q[AC.Q_SFX]) - eta_term - two_l_sfz - damp) / q[AC.Q_KALPHA]
     if code == C.NZ1:  # (3.77), R-13; option: the printed denominator K_alpha - T cos(alpha)
         k = q[AC.Q_KALPHA]
         if nz1_thesis_denominator:
             k -= q[AC.Q_T] * math.cos(alpha)
-        return (m * g * nu + q[AC.Q_GDOT] * (q[AC.Q_LA_PART] + m * g * math.sin(gam)) - two_l_sfz - eta_term) / k
+        return (m * g * nu + q[AC.Q_GDOT] * (q[AC.Q_LA_PART] + m * g * math.sin(gam)) - two_l_sfz - eta_term - damp) / k
     if code == C.NZ2:  # R-14: equivalent gamma''' demand, then the gamma3 law
         nu = g / v * (nu - q[AC.Q_GDDOT] * (2.0 * q[AC.Q_VDOT] / g - math.sin(gam))
                       + q[AC.Q_GDOT] ** 2 * math.cos(gam))
@@ -76,7 +83,7 @@ def qdot_allocation(nu_qdot, q, p):
 
 @njit
 def _cm_at(tabs, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, scratch):
-    A.coefficients_kernel(tabs, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, False, 0, scratch)
+    A.coefficients_kernel(tabs.tab, tabs.grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, False, 0, scratch)
     return scratch[A.CM]
 
 

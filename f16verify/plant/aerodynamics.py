@@ -29,8 +29,8 @@ DERIVATIVE_MODES = {"gradient": GRADIENT, "exact": EXACT}
 
 # layout of the coefficient vector written by ``coefficients_kernel``
 (CX, CZ, CM, CX_A, CZ_A, CM_A, CX_E, CZ_E, CM_E,
- CX_AA, CZ_AA, CM_AA, CX_EE, CZ_EE, CM_EE) = range(15)
-N_COEF = 15
+ CX_AA, CZ_AA, CM_AA, CX_EE, CZ_EE, CM_EE, CX_Q, CZ_Q) = range(17)
+N_COEF = 17  # CX_Q, CZ_Q: d/d(q_hat) of C_X, C_Z (damping terms of 2.29-2.30)
 
 _D = 180.0 / math.pi
 _D2 = _D * _D
@@ -58,14 +58,18 @@ def coefficients_kernel(tab, grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el,
     eta_el = lin_row_k(tab, T.ETA_EL, ie, we) if use_eta_el else 1.0
     ds = bilin_k(tab, T.DS, ia, wa, i3, w3)
 
-    cx = cxd + (lin_k(tab, T.LEF_X, ia, wa) - cx0) + qhat * (lin_k(tab, T.XQ, ia, wa) + lin_k(tab, T.DXQ_LEF, ia, wa))
-    cz = czd + (lin_k(tab, T.LEF_Z, ia, wa) - cz0) + qhat * (lin_k(tab, T.ZQ, ia, wa) + lin_k(tab, T.DZQ_LEF, ia, wa))
+    cxq = lin_k(tab, T.XQ, ia, wa) + lin_k(tab, T.DXQ_LEF, ia, wa)
+    czq = lin_k(tab, T.ZQ, ia, wa) + lin_k(tab, T.DZQ_LEF, ia, wa)
+    cx = cxd + (lin_k(tab, T.LEF_X, ia, wa) - cx0) + qhat * cxq
+    cz = czd + (lin_k(tab, T.LEF_Z, ia, wa) - cz0) + qhat * czq
     cm = (cz * cg_arm + eta_el * cmd + (lin_k(tab, T.LEF_M, ia, wa) - cm0)
           + qhat * (lin_k(tab, T.MQ, ia, wa) + lin_k(tab, T.DMQ_LEF, ia, wa))
           + lin_k(tab, T.DCM, ia, wa) + ds)
     out[CX] = cx
     out[CZ] = cz
     out[CM] = cm
+    out[CX_Q] = cxq
+    out[CZ_Q] = czq
     if not want_derivs:
         return
 

@@ -26,17 +26,17 @@ IV, IALPHA, IQ, ITHETA, IX, IH = range(6)
 N_STATE = 6
 
 # parameter vector layout handed to the kernels
-P_MASS, P_S, P_CBAR, P_IYY, P_CG_ARM, P_ZTP, P_G, P_ETA_EL = range(8)
-N_PARAM = 8
+P_MASS, P_S, P_CBAR, P_IYY, P_CG_ARM, P_ZTP, P_G, P_ETA_EL, P_LIFT_DAMPING = range(9)
+N_PARAM = 9
 
 # quantity vector written by ``evaluate`` (the "sensor block" of Fig. 35)
 (Q_V, Q_ALPHA, Q_Q, Q_THETA, Q_H, Q_GAMMA, Q_RHO, Q_SOS, Q_MACH, Q_QBAR, Q_QHAT,
  Q_X, Q_Z, Q_M, Q_D, Q_L, Q_T, Q_DT_LO, Q_DT_HI, Q_SFX, Q_SFZ, Q_SM,
  Q_VDOT, Q_ADOT, Q_QDOT, Q_GDOT, Q_NZ, Q_ETA, Q_ETADOT, Q_DTH,
  Q_LA_PART, Q_LALPHA, Q_LV, Q_LETA, Q_KALPHA, Q_BETA,
- Q_SFZDOT, Q_GDDOT, Q_ADDOT, Q_NZDOT, Q_LAA, Q_LVV, Q_LEE) = range(43)
-N_QUANT = 43
-Q_COEF = 43  # the 15 coefficients follow (aerodynamics.CX ... CM_EE)
+ Q_SFZDOT, Q_GDDOT, Q_ADDOT, Q_NZDOT, Q_LAA, Q_LVV, Q_LEE, Q_LQ) = range(44)
+N_QUANT = 44
+Q_COEF = 44  # the coefficients follow (aerodynamics.CX ... CZ_Q)
 N_Q = Q_COEF + A.N_COEF
 
 
@@ -55,6 +55,9 @@ class AircraftConstants:
     z_tp: float = 0.0  # m, thrust point below the cg (A-03)
     g: float = G0  # m/s^2 (A-01)
     use_eta_el: bool = True  # elevator-effectiveness factor in C_m (spec 2.7.2 default)
+    # on-board model option (beyond the thesis): keep the lift's pitch-rate damping
+    # L_q q' in the derivative chain (3.53)-(3.54) instead of neglecting it (R-10)
+    lift_damping: bool = False
 
     @property
     def cg_arm(self) -> float:
@@ -65,6 +68,7 @@ class AircraftConstants:
         p = np.empty(N_PARAM)
         p[P_MASS], p[P_S], p[P_CBAR], p[P_IYY] = self.mass, self.wing_area, self.chord, self.iyy
         p[P_CG_ARM], p[P_ZTP], p[P_G], p[P_ETA_EL] = self.cg_arm, self.z_tp, self.g, float(self.use_eta_el)
+        p[P_LIFT_DAMPING] = float(self.lift_damping)
         return p
 
 
@@ -145,6 +149,10 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     l_eta = qbar * S * (c[A.CX_E] * sa - c[A.CZ_E] * ca)  # (3.57)
     k_alpha = l_alpha + thrust * ca  # (3.60)
     sfz_dot = -(l_alpha * adot + l_v * vdot + l_eta * eta_dot) - thrust * ca * adot - m * g * sg * gdot  # (3.53)
+    # dL/dq of the damping terms (q_hat = q cbar/2V); neglected by the thesis (R-10) unless the
+    # on-board option ``lift_damping`` keeps L_q q' in (3.54)
+    l_q = qbar * S * cbar / (2.0 * v) * (c[A.CX_Q] * sa - c[A.CZ_Q] * ca) if p[P_LIFT_DAMPING] > 0.5 else 0.0
+    sfz_dot -= l_q * qdot
     gddot = -sfz_dot / (m * v) + vdot * sfz / (m * v * v)  # (3.63)
     out[Q_LA_PART], out[Q_LALPHA], out[Q_LV], out[Q_LETA], out[Q_KALPHA] = la_part, l_alpha, l_v, l_eta, k_alpha
     out[Q_BETA] = qbar * S * cbar * c[A.CM_E]  # (3.38), R-08
@@ -155,6 +163,7 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     out[Q_LAA] = qbar * S * (c[A.CX_AA] * sa - c[A.CZ_AA] * ca + 2.0 * c[A.CX_A] * ca + 2.0 * c[A.CZ_A] * sa) - L  # (3.70)
     out[Q_LVV] = 2.0 * L / (v * v)  # (3.71)
     out[Q_LEE] = qbar * S * (c[A.CX_EE] * sa - c[A.CZ_EE] * ca)  # (3.72)
+    out[Q_LQ] = l_q
     return E.OK, 0.0
 
 
@@ -240,7 +249,7 @@ class F16:
                               self.constants.cg_arm, self.constants.use_eta_el, True,
                               A.DERIVATIVE_MODES[mode], out)
         names = ("CX", "CZ", "Cm", "CX_alpha", "CZ_alpha", "Cm_alpha", "CX_eta", "CZ_eta", "Cm_eta",
-                 "CX_alpha2", "CZ_alpha2", "Cm_alpha2", "CX_eta2", "CZ_eta2", "Cm_eta2")
+                 "CX_alpha2", "CZ_alpha2", "Cm_alpha2", "CX_eta2", "CZ_eta2", "Cm_eta2", "CX_qhat", "CZ_qhat")
         return {n: float(v) for n, v in zip(names, out)}
 
     def derivatives(self, x, u) -> np.ndarray:

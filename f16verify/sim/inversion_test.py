@@ -176,7 +176,7 @@ def _achieved(loop_id: str, rows: np.ndarray, hs: float) -> np.ndarray:
 def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: float,
                    method: str = "allocation", derivative_mode: str = "gradient", speed: float = 150.0,
                    altitude: float = 5000.0, elevator_rate: str = "implicit", plant: F16 | None = None,
-                   onboard: F16 | None = None) -> SimulationResult:
+                   onboard: F16 | None = None, lift_damping: bool = False) -> SimulationResult:
     """Run the chapter-3 inversion test of ``loop_id`` with prescribed pseudo-control ``nu``.
 
     Signals: ``t, nu, achieved, error (= nu - achieved), V, alpha, q, theta, h, gamma, nz,
@@ -196,6 +196,8 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
         raise UsageError(f"elevator_rate must be one of {', '.join(RATE_MODES)}")
     plant = plant or F16()
     onboard = onboard or plant
+    if lift_damping:
+        onboard = onboard.with_constants(lift_damping=True)
     tp = trim(plant, speed, altitude)
     n = int(round(duration / sample_time)) + 1
     t = np.arange(n) * sample_time
@@ -212,7 +214,7 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     sig["achieved"] = _achieved(loop_id, rows, sample_time)
     sig["error"] = sig["nu"] - sig["achieved"]
     meta = {"loop": loop_id, "sample_time": sample_time, "method": method, "derivative_mode": derivative_mode,
-            "elevator_rate": elevator_rate, "trim": tp}
+            "elevator_rate": elevator_rate, "lift_damping": lift_damping, "trim": tp}
     if int(status[0]) != E.OK:
         return SimulationResult(sig, STOPPED, f"stopped at t = {status[2]:.4f} s: " + E.describe(int(status[0]), status[1]),
                                 float(status[2]), meta)

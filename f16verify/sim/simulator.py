@@ -105,6 +105,7 @@ class SimulationSetup:
     rd2_integrator_on: str
     nz1_thesis_denominator: bool
     settings: dict[str, LoopSettings] = field(default_factory=dict)
+    lift_damping: bool = False
 
 
 def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None = None, *, duration: float,
@@ -112,10 +113,11 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
              gamma: float = 0.0, pch: bool | Mapping[str, bool] = True, derivative_mode: str = "gradient",
              inversion: str = "allocation", rd2_integrator_on: str = "de", nz1_thesis_denominator: bool = False,
              gains: Mapping[str, Mapping[str, float]] | None = None,
-             reference_models: Mapping[str, ReferenceModel] | None = None, commands_relative: bool = True,
+             reference_models: Mapping[str, ReferenceModel] | None = None,
+             commands_relative: bool | Mapping[str, bool] = True,
              plant: F16 | None = None, onboard: F16 | None = None,
              elevator: Actuator = ELEVATOR, throttle: Actuator = THROTTLE,
-             trim_point: TrimPoint | None = None) -> SimulationResult:
+             trim_point: TrimPoint | None = None, lift_damping: bool = False) -> SimulationResult:
     """Fly the closed loop from a wings-level trim (A-08: 150 m/s, 5000 m) and record every signal.
 
     ``loops``: the elevator loop id (its cascade is added) and/or ``"V1"``.  ``commands``: a
@@ -123,6 +125,8 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     the output sample time (0.02 s, §5); ``substeps`` > 1 integrates with dt/substeps and
     decimates the output (A-10).  ``derivative_mode``: ``gradient`` | ``exact`` (A-07);
     ``inversion``: ``allocation`` (3.35) | ``analytical`` (q-dot inversion solved exactly).
+    ``lift_damping`` (beyond the thesis): the on-board model keeps the lift's pitch-rate
+    damping L_q q' that the thesis neglects (R-10).
     """
     chain, velocity = _resolve_loops(loops)
     if derivative_mode not in A.DERIVATIVE_MODES:
@@ -140,6 +144,8 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
             raise UsageError(f"command for {key!r} but the externally commanded loops are {', '.join(external) or 'none'}")
     plant = plant or F16()
     onboard = onboard or plant
+    if lift_damping:
+        onboard = onboard.with_constants(lift_damping=True)
     tp = trim_point or trim(plant, speed, altitude, gamma)
 
     # --- loop parameter rows -------------------------------------------------------------
@@ -194,8 +200,9 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     t = np.arange(n + 1) * h
     cmds = np.zeros((n + 1, 3, C.N_SLOTS))
     for lid in external:
-        sig = commands.get(lid, Constant(0.0 if commands_relative else trim_values[lid]))
-        base = trim_values[lid] if commands_relative else 0.0
+        rel = commands_relative if isinstance(commands_relative, bool) else bool(commands_relative.get(lid, True))
+        sig = commands.get(lid, Constant(0.0 if rel else trim_values[lid]))
+        base = trim_values[lid] if rel else 0.0
         for stage, off in enumerate((0.0, 0.5 * h, h)):
             cmds[:, stage, slots[lid]] = base + sig(t + off)
     hold = np.array([tp.elevator, tp.throttle])
@@ -211,7 +218,7 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
             sig[f"{lid}.{name}"] = rows[:, K.L_SLOTS + s * N_SLOT_LOG + k].copy()
     code = int(status[K.S_CODE])
     setup = SimulationSetup(chain, velocity, duration, dt, substeps, speed, altitude, gamma, derivative_mode,
-                            inversion, rd2_integrator_on, nz1_thesis_denominator, settings)
+                            inversion, rd2_integrator_on, nz1_thesis_denominator, settings, lift_damping)
     meta = {"setup": setup, "trim": tp, "trim_values": trim_values, "loops": list(slots),
             "inversion_flags": int(status[K.S_ALLOC_FLAGS])}
     if code != E.OK:
