@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
+from pathlib import Path
 from typing import Optional
 
 import typer
@@ -63,6 +65,109 @@ def trim(speed: float = typer.Option(150.0, help="true airspeed [m/s]"),
     typer.echo(f"  n_z      = {out['nz']:.6f}   residual {tp.residual:.2e}")
     for m in out["modes"]:
         typer.echo(f"  {m['name']:<13} wn = {m['wn_rad_s']:.4f} rad/s  zeta = {m['zeta']:.4f}")
+
+
+def _quiet() -> bool:
+    """Plain line output in CI or when stdout is not a terminal (notes/libraries.md)."""
+    return bool(os.environ.get("CI")) or not sys.stdout.isatty()
+
+
+def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
+    """Run cases, write the report, print the summary and exit with 0 (all pass), 1 (a FAIL) or 2."""
+    import datetime as dt
+    import time
+
+    from .report.writer import write_report
+    from .verify.suite import build_document, run_cases
+
+    started = dt.datetime.now(dt.timezone.utc)
+    t0 = time.perf_counter()
+    if _quiet():
+        def progress(rec, done, total):
+            typer.echo(f"[{done}/{total}] {rec['id']:<14} {rec['verdict']:<9} {rec.get('wall_time_s', 0):6.2f} s"
+                       + (f"  ({rec['reason']})" if rec.get("reason") else ""))
+        records, errors = run_cases(paths, out, jobs, progress)
+    else:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
+            task = bar.add_task("running cases", total=len(paths))
+
+            def progress(rec, done, total):
+                bar.update(task, completed=done, description=f"{rec['id']} {rec['verdict']}")
+            records, errors = run_cases(paths, out, jobs, progress)
+    doc = build_document(records, started, time.perf_counter() - t0)
+    written = write_report(doc, out, pdf=pdf)
+    s = doc["summary"]
+    typer.echo(f"{s['cases']} cases, {s['checks']} checks: {s['PASS']} PASS, {s['FAIL']} FAIL, "
+               f"{s['DEVIATION']} DEVIATION, {s['INFO']} INFO -> {s['verdict']}")
+    for name, path in written.items():
+        typer.echo(f"  {name}: {path}")
+    for line in errors:
+        typer.echo(f"error: {line}", err=True)
+    if errors:
+        raise typer.Exit(2)
+    raise typer.Exit(0 if s["verdict"] == "PASS" else 1)
+
+
+@app.command("list")
+def list_cases(folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
+    """List the verification cases with their requirement ids."""
+    from .verify.cases import discover, load_case
+
+    for path in discover(folder):
+        try:
+            c = load_case(path)
+            typer.echo(f"{c.id:<14} {c.kind:<11} {c.title}  [{', '.join(c.requirements)}]")
+        except F16VerifyError as exc:
+            typer.echo(f"{path.stem:<14} INVALID     {exc}")
+
+
+@app.command()
+def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case files"),
+        out: Path = typer.Option(Path("reports/latest"), help="output folder"),
+        pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
+        jobs: int = typer.Option(1, help="parallel worker processes")) -> None:
+    """Run the given cases and write their report."""
+    from .verify.cases import resolve
+
+    try:
+        paths = [resolve(c) for c in cases]
+    except F16VerifyError as exc:
+        fail(str(exc))
+    _run_and_report(paths, out, pdf, jobs)
+
+
+@app.command("run-all")
+def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder"),
+            pdf: bool = typer.Option(True, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
+            jobs: int = typer.Option(0, help="parallel worker processes (0: up to 2)"),
+            folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
+    """Run every verification case and write the HTML/PDF/JUnit/JSON report."""
+    from .verify.cases import discover
+    from .verify.suite import default_jobs
+
+    paths = discover(folder)
+    if not paths:
+        fail(f"no case files (*.toml) in {folder or 'the shipped cases/ folder'}")
+    _run_and_report(paths, out, pdf, jobs or default_jobs())
+
+
+@app.command()
+def report(results_json: Path = typer.Argument(..., help="results.json of an earlier run"),
+           out: Optional[Path] = typer.Option(None, help="output folder (default: next to results.json)"),
+           pdf: bool = typer.Option(False, "--pdf/--no-pdf")) -> None:
+    """Re-render the report from results.json without re-running anything."""
+    from .report.writer import rerender
+
+    if not results_json.is_file():
+        fail(f"{results_json}: no such file")
+    try:
+        written = rerender(results_json, out, pdf=pdf)
+    except (ValueError, KeyError, F16VerifyError) as exc:
+        fail(f"{results_json}: not a results document: {exc}")
+    for name, path in written.items():
+        typer.echo(f"  {name}: {path}")
 
 
 def main() -> None:

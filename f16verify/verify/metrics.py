@@ -1,0 +1,391 @@
+"""Metrics computed from recorded signals (issue 5: max/RMS error, overshoot, rise and settling
+time, steady-state error, initial undershoot, time in saturation, limit compliance, ratios).
+
+Every metric is a function ``metric(ctx, run, **params) -> value`` over the runs of one case;
+values are SI / radians (a check divides by its unit's factor for display and comparison).
+Per-step metrics find the command changes in ``<loop>.cmd`` (or ``cmd_signal``) and evaluate
+each step from its change to the next change.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import CaseError
+from ..plant.actuators import ELEVATOR, THROTTLE
+
+METRICS: dict[str, Callable] = {}
+
+
+def metric(fn: Callable) -> Callable:
+    METRICS[fn.__name__] = fn
+    return fn
+
+
+class RunContext:
+    """Results of a case's runs by name (SimulationResult-like: ``r[name]``, ``r.t``)."""
+
+    def __init__(self, results: dict[str, Any], procedure: dict | None = None):
+        self.results = results
+        self.procedure = procedure or {}
+
+    def get(self, run: str | None):
+        if run is None:
+            return next(iter(self.results.values()))
+        return self.results[run]
+
+
+def _window(r, window):
+    t = r.t
+    if window is None:
+        return np.ones(t.size, bool)
+    t0, t1 = window
+    return (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+
+
+def _finite(x):
+    x = np.asarray(x, float)
+    return x[np.isfinite(x)]
+
+
+def _scale(value, normalise):
+    return value / normalise if normalise else value
+
+
+def _steps(r, cmd_signal, min_change=1e-9):
+    """(index, t, from, to) of each command change of signal ``cmd_signal``."""
+    c = r[cmd_signal]
+    idx = np.nonzero(np.abs(np.diff(c)) > min_change)[0] + 1
+    return [(i, r.t[i], c[i - 1], c[i]) for i in idx]
+
+
+def _segments(r, cmd_signal):
+    """Each command step with its hold interval [index of change, index before the next change]."""
+    steps = _steps(r, cmd_signal)
+    out = []
+    for k, (i, t, a, b) in enumerate(steps):
+        j = steps[k + 1][0] - 1 if k + 1 < len(steps) else r.t.size - 1
+        out.append((i, j, a, b))
+    return out
+
+
+@metric
+def max_abs(ctx, run=None, signal="error", window=None, normalise=None):
+    r = ctx.get(run)
+    m = _window(r, window)
+    return _scale(float(np.max(np.abs(_finite(r[signal][m])))), normalise)
+
+
+@metric
+def rms(ctx, run=None, signal="error", window=None, normalise=None):
+    r = ctx.get(run)
+    x = _finite(r[signal][_window(r, window)])
+    return _scale(float(np.sqrt(np.mean(x**2))), normalise)
+
+
+@metric
+def max_abs_diff(ctx, run=None, signal="", reference_signal="", window=None, normalise=None, normalise_by_step=None):
+    """max |signal - reference_signal|; ``normalise_by_step`` = command signal whose largest step scales it."""
+    r = ctx.get(run)
+    m = _window(r, window)
+    d = float(np.max(np.abs(_finite(r[signal][m] - r[reference_signal][m]))))
+    if normalise_by_step:
+        normalise = max(abs(b - a) for _, _, a, b in _steps(r, normalise_by_step))
+    return _scale(d, normalise)
+
+
+@metric
+def ratio(ctx, numerator: dict, denominator: dict):
+    """Ratio of two metrics (e.g. the error at 10x sample time over the error at 1x)."""
+    num = dict(numerator)
+    den = dict(denominator)
+    a = METRICS[num.pop("metric")](ctx, **num)
+    b = METRICS[den.pop("metric")](ctx, **den)
+    return float(a / b) if b != 0 else math.inf
+
+
+@metric
+def difference(ctx, first: dict, second: dict):
+    """first - second of two metrics (e.g. settling time without minus with PCH)."""
+    a, b = dict(first), dict(second)
+    return float(METRICS[a.pop("metric")](ctx, **a) - METRICS[b.pop("metric")](ctx, **b))
+
+
+@metric
+def overshoot(ctx, run=None, signal="", cmd_signal=""):
+    """Largest overshoot beyond the commanded value over all steps, as a fraction of the step."""
+    r = ctx.get(run)
+    y = r[signal]
+    worst = -math.inf
+    for i, j, a, b in _segments(r, cmd_signal):
+        d = b - a
+        seg = y[i:j + 1]
+        worst = max(worst, float(np.max((seg - b) * np.sign(d)) / abs(d)))
+    return max(worst, 0.0)
+
+
+@metric
+def rise_time(ctx, run=None, signal="", cmd_signal="", fraction=0.9, step_index=None):
+    """Time from the command change until y has covered ``fraction`` of the step (max over steps)."""
+    r = ctx.get(run)
+    y = r[signal]
+    out = []
+    for k, (i, j, a, b) in enumerate(_segments(r, cmd_signal)):
+        if step_index is not None and k != step_index:
+            continue
+        y0 = y[i - 1]
+        prog = (y[i:j + 1] - y0) / (b - a)
+        hit = np.nonzero(prog >= fraction)[0]
+        out.append(float(r.t[i + hit[0]] - r.t[i]) if hit.size else math.inf)
+    return max(out) if out else math.nan
+
+
+@metric
+def settling_time(ctx, run=None, signal="", cmd_signal="", band=0.02, step_index=None):
+    """Time after each change until |y - cmd| stays within band*|step| up to the next change (max)."""
+    r = ctx.get(run)
+    y = r[signal]
+    out = []
+    for k, (i, j, a, b) in enumerate(_segments(r, cmd_signal)):
+        if step_index is not None and k != step_index:
+            continue
+        err = np.abs(y[i:j + 1] - b) > band * abs(b - a)
+        outside = np.nonzero(err)[0]
+        if outside.size == 0:
+            out.append(0.0)
+        elif outside[-1] == err.size - 1:
+            out.append(math.inf)
+        else:
+            out.append(float(r.t[i + outside[-1] + 1] - r.t[i]))
+    return max(out) if out else math.nan
+
+
+@metric
+def error_before_next_change(ctx, run=None, signal="", cmd_signal="", settle_from=None):
+    """max over holds of |y - cmd| / |step| at the last sample before the next command change."""
+    r = ctx.get(run)
+    y, c = r[signal], r[cmd_signal]
+    out = [abs(y[j] - c[j]) / abs(b - a) for i, j, a, b in _segments(r, cmd_signal)]
+    return max(out) if out else math.nan
+
+
+@metric
+def initial_undershoot(ctx, run=None, signal="", cmd_signal="", within=0.5):
+    """Non-minimum-phase dip: smallest (over steps) excursion opposite to the command within ``within`` s."""
+    r = ctx.get(run)
+    y = r[signal]
+    dips = []
+    for i, j, a, b in _segments(r, cmd_signal):
+        m = (r.t >= r.t[i]) & (r.t <= r.t[i] + within)
+        dips.append(float(np.max((y[i - 1] - y[m]) * np.sign(b - a))))
+    return min(dips) if dips else math.nan
+
+
+def _limits(actuator):
+    return ELEVATOR if actuator == "elevator" else THROTTLE
+
+
+def _sat_mask(r, actuator, kind, tol):
+    act = _limits(actuator)
+    pos, rate = (r["de"], r["de_dot"]) if actuator == "elevator" else (r["dth"], r["dth_dot"])
+    if kind == "position":
+        span = act.u_max - act.u_min
+        return (pos >= act.u_max - tol * span) | (pos <= act.u_min + tol * span)
+    span = act.rate_max - act.rate_min
+    return (rate >= act.rate_max - tol * span) | (rate <= act.rate_min + tol * span)
+
+
+@metric
+def saturation_time(ctx, run=None, actuator="elevator", kind="position", window=None, tol=1e-6):
+    """Total time the actuator sits at its position (or rate) limit within the window."""
+    r = ctx.get(run)
+    m = _sat_mask(r, actuator, kind, tol) & _window(r, window)
+    dt = float(np.median(np.diff(r.t)))
+    return float(m.sum() * dt)
+
+
+@metric
+def longest_saturation(ctx, run=None, actuator="throttle", kind="position", tol=1e-6):
+    r = ctx.get(run)
+    m = _sat_mask(r, actuator, kind, tol).astype(int)
+    dt = float(np.median(np.diff(r.t)))
+    best = cur = 0
+    for v in m:
+        cur = cur + 1 if v else 0
+        best = max(best, cur)
+    return best * dt
+
+
+@metric
+def saturation_onset(ctx, run=None, actuator="elevator", kind="rate", after=0.0, tol=1e-6):
+    """Delay from ``after`` to the first sample at the limit (inf if never)."""
+    r = ctx.get(run)
+    m = _sat_mask(r, actuator, kind, tol) & (r.t >= after)
+    idx = np.nonzero(m)[0]
+    return float(r.t[idx[0]] - after) if idx.size else math.inf
+
+
+@metric
+def cv_while_saturated(ctx, run=None, signal="V_dot", actuator="throttle", kind="position", tol=1e-6):
+    """Coefficient of variation std/|mean| of ``signal`` over the longest actuator saturation."""
+    r = ctx.get(run)
+    m = _sat_mask(r, actuator, kind, tol)
+    best, cur, best_end = 0, 0, -1
+    for k, v in enumerate(m):
+        cur = cur + 1 if v else 0
+        if cur > best:
+            best, best_end = cur, k
+    if best < 3:
+        return math.inf
+    x = r[signal][best_end - best + 1: best_end + 1]
+    return float(np.std(x) / abs(np.mean(x)))
+
+
+@metric
+def fraction_close(ctx, run=None, signal="de", reference_signal="de_cmd", tol=0.0, window=None):
+    """Fraction of samples with |signal - reference| < tol."""
+    r = ctx.get(run)
+    m = _window(r, window)
+    return float(np.mean(np.abs(r[signal][m] - r[reference_signal][m]) < tol))
+
+
+@metric
+def limit_exceedance(ctx, run=None, actuator="elevator"):
+    """Largest position or rate use as a fraction of its limit (<= 1 means compliant)."""
+    r = ctx.get(run)
+    act = _limits(actuator)
+    pos, rate = (r["de"], r["de_dot"]) if actuator == "elevator" else (r["dth"], r["dth_dot"])
+    use = [np.max(pos) / act.u_max if act.u_max else 0.0,
+           np.min(pos) / act.u_min if act.u_min else 0.0,
+           np.max(rate) / act.rate_max, np.min(rate) / act.rate_min]
+    return float(max(use))
+
+
+@metric
+def extremes(ctx, run=None, signal="alpha", scale=1.0):
+    """[min, max] of a signal (INFO)."""
+    r = ctx.get(run)
+    x = _finite(r[signal])
+    return [float(x.min() / scale), float(x.max() / scale)]
+
+
+@metric
+def completed(ctx, run=None):
+    """True when the run reached its end (no envelope exit, NaN or divergence)."""
+    return bool(ctx.get(run).completed)
+
+
+@metric
+def all_completed(ctx):
+    return all(r.completed for r in ctx.results.values())
+
+
+@metric
+def stop_time(ctx, run=None):
+    r = ctx.get(run)
+    return float(r.stop_time) if r.stop_time is not None else math.inf
+
+
+@metric
+def trend(ctx, run=None, signal="error", window=None, absolute=True):
+    """Least-squares slope of |signal| (or signal) over the window (per second)."""
+    r = ctx.get(run)
+    m = _window(r, window) & np.isfinite(r[signal])
+    y = np.abs(r[signal][m]) if absolute else r[signal][m]
+    return float(np.polyfit(r.t[m], y, 1)[0])
+
+
+@metric
+def mean_abs(ctx, run=None, signal="error", window=None, normalise=None):
+    r = ctx.get(run)
+    return _scale(float(np.mean(np.abs(_finite(r[signal][_window(r, window)])))), normalise)
+
+
+@metric
+def actuator_end_of_hold(ctx, run=None, actuator="elevator", cmd_signal="", settle=0.0):
+    """max over command holds of |u_cmd - u| at the end of the hold, as a fraction of the range."""
+    r = ctx.get(run)
+    act = _limits(actuator)
+    u, uc = (r["de"], r["de_cmd"]) if actuator == "elevator" else (r["dth"], r["dth_cmd"])
+    ends = [j for _, j, _, _ in _segments(r, cmd_signal)] + [r.t.size - 1]
+    return float(max(abs(uc[j] - u[j]) for j in ends) / (act.u_max - act.u_min))
+
+
+@metric
+def rate_reversals(ctx, run=None, actuator="elevator", level=0.5):
+    """Rate-limit reversals per second: sign changes of the rate between +/- ``level`` of its limits
+    (a limit-cycle indicator)."""
+    r = ctx.get(run)
+    act = _limits(actuator)
+    rate = r["de_dot"] if actuator == "elevator" else r["dth_dot"]
+    hi, lo = rate >= level * act.rate_max, rate <= level * act.rate_min
+    state = np.where(hi, 1, np.where(lo, -1, 0))
+    s = state[state != 0]
+    n = int(np.sum(s[1:] != s[:-1])) if s.size > 1 else 0
+    return n / float(r.t[-1] - r.t[0])
+
+
+@metric
+def value_at(ctx, run=None, signal="", time=0.0, normalise=None):
+    r = ctx.get(run)
+    return _scale(float(np.interp(time, r.t, r[signal])), normalise)
+
+
+def compute(ctx: RunContext, name: str, run: str | None, params: dict) -> Any:
+    """Evaluate metric ``name`` (or ``procedure:KEY``) for one check."""
+    if name.startswith("procedure:"):
+        key = name.split(":", 1)[1]
+        if key not in ctx.procedure:
+            raise CaseError(f"procedure produced no value {key!r}; available: {', '.join(sorted(ctx.procedure))}")
+        return ctx.procedure[key]
+    fn = METRICS[name]
+    kwargs = dict(params)
+    if run is not None and "run" in fn.__code__.co_varnames:
+        kwargs["run"] = run
+    try:
+        return fn(ctx, **kwargs)
+    except TypeError as exc:
+        raise CaseError(f"metric {name}: {exc}") from None
+    except KeyError as exc:
+        raise CaseError(f"metric {name}: {exc.args[0]}") from None
+
+
+@metric
+def rise_time_10_90(ctx, run=None, signal="position", cmd_signal="cmd"):
+    """10-90 % rise time of the (first) step."""
+    return (rise_time(ctx, run, signal, cmd_signal, 0.9, 0) - rise_time(ctx, run, signal, cmd_signal, 0.1, 0))
+
+
+@metric
+def linear_actuator_error(ctx, run=None):
+    """max |u - u_linear| / |step| against the analytic G_A step response (2.42), actuator runs."""
+    import control
+
+    from ..plant.actuators import ELEVATOR, THROTTLE
+
+    r = ctx.get(run)
+    act = ELEVATOR if r.meta["actuator"] == "elevator" else THROTTLE
+    steps = _steps(r, "cmd")
+    i, t_step, a, b = steps[0]
+    tt = r.t[i:] - r.t[i]
+    _, y = control.step_response(act.transfer_function(), tt)
+    lin = a + (b - a) * y
+    return float(np.max(np.abs(r["position"][i:] - lin)) / abs(b - a))
+
+
+@metric
+def max_over_runs(ctx, metric: dict):
+    """The largest value of a metric over all runs of the case."""
+    m = dict(metric)
+    fn = METRICS[m.pop("metric")]
+    return float(max(fn(ctx, run=name, **m) for name in ctx.results))
+
+
+@metric
+def cv(ctx, run=None, signal="q", window=None):
+    """Coefficient of variation std/|mean| of a signal over a window (nearly constant: small)."""
+    r = ctx.get(run)
+    x = _finite(r[signal][_window(r, window)])
+    return float(np.std(x) / abs(np.mean(x)))

@@ -1,0 +1,128 @@
+"""Figures of the verification report (matplotlib, Agg backend, deterministic SVG text)."""
+from __future__ import annotations
+
+import io
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..fcs.loops import loop  # noqa: E402
+from ..plant.actuators import ELEVATOR, THROTTLE  # noqa: E402
+
+matplotlib.rcParams.update({"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 8,
+                            "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.1,
+                            "figure.dpi": 100, "axes.titlesize": 9, "legend.fontsize": 7})
+
+_DEG = {"q": ("deg/s", True), "alpha": ("deg", True), "theta": ("deg", True), "gamma": ("deg", True),
+        "nz": ("g", False), "V": ("m/s", False)}
+
+
+def to_svg(fig) -> str:
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": "f16verify"})
+    plt.close(fig)
+    text = buf.getvalue()
+    return text[text.index("<svg"):]  # inline: drop the XML prolog and doctype
+
+
+def _scaled(name, values):
+    unit, deg = _DEG.get(name, ("", False))
+    return (np.degrees(values) if deg else values), unit
+
+
+def simulation_figure(result, title: str) -> str:
+    """Command vs reference model vs plant per loop; pseudo-controls; actuators with their limits."""
+    loops = result.meta["loops"]
+    t = result.t
+    n = len(loops) + 2 + (1 if "V1" in loops else 0)
+    fig, axes = plt.subplots(n, 1, figsize=(7.0, 1.7 * n), sharex=True)
+    k = 0
+    for lid in loops:
+        out = loop(lid).output
+        ax = axes[k]
+        y, unit = _scaled(out, result[out])
+        ax.plot(t, _scaled(out, result[f"{lid}.cmd"])[0], "k--", label=f"{out} cmd")
+        ax.plot(t, _scaled(out, result[f"{lid}.rm"])[0], color="tab:orange", label=f"{out} RM")
+        ax.plot(t, y, color="tab:blue", label=f"{out} plant")
+        ax.set_ylabel(f"{out} [{unit}]" if unit else out)
+        ax.set_title(f"{lid}: command, reference model, plant", loc="left")
+        ax.legend(loc="best", ncol=3)
+        k += 1
+    ax = axes[k]
+    for lid in loops:
+        if lid == "V1":
+            continue
+        ax.plot(t, result[f"{lid}.nu_rm"], label=f"{lid} nu_RM")
+        ax.plot(t, result[f"{lid}.nu"], label=f"{lid} nu")
+        ax.plot(t, result[f"{lid}.nu_hedge"], label=f"{lid} nu_h")
+    ax.set_title("pseudo-controls (SI units)", loc="left")
+    ax.legend(loc="best", ncol=3)
+    k += 1
+    ax = axes[k]
+    ax.plot(t, np.degrees(result["de_cmd"]), "k--", label="eta cmd")
+    ax.plot(t, np.degrees(result["de"]), color="tab:blue", label="eta")
+    ax.plot(t, np.degrees(result["de_dot"]) / 10.0, color="tab:green", label="eta rate / 10")
+    for lim in (ELEVATOR.u_min, ELEVATOR.u_max):
+        ax.axhline(math.degrees(lim), color="tab:red", lw=0.8, ls=":")
+    for lim in (ELEVATOR.rate_min, ELEVATOR.rate_max):
+        ax.axhline(math.degrees(lim) / 10.0, color="tab:green", lw=0.8, ls=":")
+    ax.set_ylim(-30, 30)
+    ax.set_ylabel("[deg], [deg/s]/10")
+    ax.set_title("elevator: position and rate with limits (dotted)", loc="left")
+    ax.legend(loc="best", ncol=3)
+    k += 1
+    if "V1" in loops:
+        ax = axes[k]
+        ax.plot(t, result["dth_cmd"], "k--", label="throttle cmd")
+        ax.plot(t, result["dth"], color="tab:blue", label="throttle")
+        ax.plot(t, result["dth_dot"], color="tab:green", label="throttle rate [1/s]")
+        for lim in (THROTTLE.u_min, THROTTLE.u_max, THROTTLE.rate_min, THROTTLE.rate_max):
+            ax.axhline(lim, color="tab:red", lw=0.8, ls=":")
+        ax.set_ylim(-0.5, 1.5)
+        ax.set_title("throttle: position and rate with limits (dotted)", loc="left")
+        ax.legend(loc="best", ncol=3)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=9)
+    return to_svg(fig)
+
+
+def inversion_figure(results: dict, title: str) -> str:
+    """Pseudo-control vs achieved derivative and |inversion error| (log scale) for each run."""
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.2), sharex=True)
+    for name, r in results.items():
+        axes[0].plot(r.t, r["nu"], label=f"{name}: nu")
+        axes[0].plot(r.t, r["achieved"], ls="--", label=f"{name}: achieved y^(r)")
+        err = np.abs(r["error"])
+        axes[1].semilogy(r.t, np.where(err > 0, err, np.nan), label=name)
+    axes[0].set_title("prescribed pseudo-control and achieved output derivative (SI)", loc="left")
+    axes[0].legend(loc="best", ncol=2)
+    axes[1].set_title("|inversion error| = |nu - y^(r)|", loc="left")
+    axes[1].legend(loc="best")
+    axes[1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=9)
+    return to_svg(fig)
+
+
+def actuator_figure(results: dict, title: str) -> str:
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 3.8), sharex=True)
+    for name, r in results.items():
+        act = ELEVATOR if r.meta["actuator"] == "elevator" else THROTTLE
+        scale = math.degrees(1.0) if act is ELEVATOR else 1.0
+        axes[0].plot(r.t, r["cmd"] * scale, "k--", label=f"{name}: command")
+        axes[0].plot(r.t, r["position"] * scale, label=f"{name}: position")
+        axes[1].plot(r.t, r["rate"] * scale, label=f"{name}: rate")
+        for lim in (act.u_min, act.u_max):
+            axes[0].axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
+        for lim in (act.rate_min, act.rate_max):
+            axes[1].axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
+        unit = "deg" if act is ELEVATOR else "-"
+        axes[0].set_ylabel(f"position [{unit}]")
+        axes[1].set_ylabel(f"rate [{unit}/s]")
+    axes[0].legend(loc="best")
+    axes[1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=9)
+    return to_svg(fig)

@@ -1,0 +1,203 @@
+"""Run verification cases: case -> runs -> results -> checks -> case record (results.json schema).
+
+The record of a case is a plain dict (schema ``f16verify-results/1``, see
+:mod:`f16verify.report`).  Signals go to ``cases/<id>/timeseries*.csv`` and figures to
+``cases/<id>/*.svg`` inside the output folder.  A run that raises an expected error or leaves
+the envelope never stops the other cases: the case is recorded as failed with the reason.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import F16VerifyError
+from ..plant.actuators import ELEVATOR, THROTTLE, step_response
+from ..report.aggregate import case_verdict
+from ..sim.inversion_test import inversion_test
+from ..sim.result import COMPLETED, SimulationResult
+from ..sim.simulator import simulate
+from .cases import Case, Run
+from .checks import FAIL, Check, judge
+from .metrics import RunContext, compute
+from .procedures import PROCEDURES, ProcedureResult
+from .units import UNITS
+
+
+def _simulate(setup: dict) -> SimulationResult:
+    cmds = setup.get("commands", {})
+    return simulate(
+        setup["loops"], {k: v[0] for k, v in cmds.items()}, duration=setup["duration"], dt=setup.get("dt", 0.02),
+        substeps=setup.get("substeps", 1), speed=setup.get("speed", 150.0), altitude=setup.get("altitude", 5000.0),
+        gamma=math.radians(setup.get("gamma_deg", 0.0)), pch=setup.get("pch", True),
+        derivative_mode=setup.get("derivative_mode", "gradient"), inversion=setup.get("inversion", "allocation"),
+        rd2_integrator_on=setup.get("rd2_integrator_on", "de"),
+        nz1_thesis_denominator=setup.get("nz1_thesis_denominator", False), gains=setup.get("gains"),
+        lift_damping=setup.get("lift_damping", False),
+        commands_relative={k: v[1] for k, v in cmds.items()})
+
+
+def _inversion(setup: dict) -> SimulationResult:
+    return inversion_test(setup["loop"], setup["nu"], sample_time=setup["sample_time"], duration=setup["duration"],
+                          method=setup.get("method", "allocation"),
+                          derivative_mode=setup.get("derivative_mode", "gradient"),
+                          speed=setup.get("speed", 150.0), altitude=setup.get("altitude", 5000.0),
+                          elevator_rate=setup.get("elevator_rate", "implicit"),
+                          lift_damping=setup.get("lift_damping", False))
+
+
+def _actuator(setup: dict) -> SimulationResult:
+    act = ELEVATOR if setup.get("actuator", "elevator") == "elevator" else THROTTLE
+    k = UNITS[setup.get("unit", "")]
+    r = step_response(act, setup["amplitude"] * k, t_step=setup.get("t_step", 1.0), duration=setup["duration"],
+                      dt=setup.get("dt", 1e-4), initial=setup.get("initial", 0.0) * k)
+    sig = dict(r)
+    prefix = "de" if act is ELEVATOR else "dth"
+    sig[prefix], sig[f"{prefix}_dot"], sig[f"{prefix}_cmd"] = r["position"], r["rate"], r["cmd"]
+    return SimulationResult(sig, COMPLETED, meta={"actuator": act.name})
+
+
+RUNNERS = {"simulation": _simulate, "inversion": _inversion, "actuator": _actuator}
+
+
+def _display(value: Any, unit: str) -> Any:
+    """A metric value (SI) expressed in the check's unit."""
+    f = UNITS.get(unit, 1.0)
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (list, tuple)):
+        return [_display(v, unit) for v in value]
+    if isinstance(value, (int, float, np.floating, np.integer)):
+        return float(value) / f
+    return value
+
+
+def _check(spec, ctx: RunContext) -> Check:
+    try:
+        value = compute(ctx, spec.metric, spec.run, spec.params)
+    except (F16VerifyError, ValueError, ZeroDivisionError, IndexError) as exc:
+        return Check(spec.requirement, spec.name, None, spec.comparator, spec.threshold, spec.unit, spec.reference,
+                     FAIL, f"metric could not be computed: {exc}")
+    value = _display(value, spec.unit)
+    return judge(spec.requirement, spec.name, value, spec.comparator, spec.threshold, unit=spec.unit,
+                 reference=spec.reference, expected_deviation=spec.expected_deviation, explanation=spec.note,
+                 details={"metric": spec.metric, "run": spec.run, **({"params": spec.params} if spec.params else {})})
+
+
+def _setup_view(case: Case) -> dict:
+    """The case's setup as shown in the report (scalars and short lists, per run where they differ)."""
+    view = {}
+    for key, value in case.raw_setup.items():
+        if isinstance(value, dict):
+            for sub, v in value.items():
+                view[f"{key}.{sub}"] = _short(v)
+        else:
+            view[key] = _short(value)
+    if len(case.runs) > 1:
+        view["runs"] = ", ".join(r.name for r in case.runs)
+    return view
+
+
+def _short(v):
+    if isinstance(v, dict):
+        return ", ".join(f"{k}={_short(x)}" for k, x in v.items())
+    if isinstance(v, list):
+        return [_short(x) for x in v]
+    return v
+
+
+def run_case(case: Case, out_dir: Path) -> dict:
+    """Run one case and return its record; writes its time series and figures under ``out_dir``."""
+    t0 = time.perf_counter()
+    case_dir = out_dir / "cases" / case.id
+    case_dir.mkdir(parents=True, exist_ok=True)
+    record = {"id": case.id, "title": case.title, "kind": case.kind, "purpose": case.purpose,
+              "thesis_refs": case.thesis_refs, "requirements": case.requirements, "assumptions": case.assumptions,
+              "setup": _setup_view(case), "section": case.section, "status": "completed", "reason": "",
+              "checks": [], "figures": [], "tables": [], "timeseries": None, "findings": list(case.findings)}
+    results: dict[str, SimulationResult] = {}
+    proc = ProcedureResult()
+    try:
+        if case.kind == "analysis":
+            name = case.runs[0].setup.get("procedure")
+            if name not in PROCEDURES:
+                raise F16VerifyError(f"unknown procedure {name!r}; valid: {', '.join(sorted(PROCEDURES))}")
+            proc = PROCEDURES[name](case)
+        else:
+            for run in case.runs:
+                results[run.name] = RUNNERS[case.kind](run.setup)
+    except F16VerifyError as exc:
+        record["status"], record["reason"] = "error", str(exc)
+    ctx = RunContext(results, proc.values)
+    stopped = {n: r for n, r in results.items() if not r.completed}
+    if stopped:
+        record["status"] = "stopped"
+        record["reason"] = "; ".join(f"run {n}: {r.reason}" for n, r in stopped.items())
+    checks: list[Check] = []
+    if record["status"] == "error":
+        checks = [Check(s.requirement, s.name, None, s.comparator, s.threshold, s.unit, s.reference, FAIL,
+                        f"case could not run: {record['reason']}") for s in case.checks]
+    else:
+        checks = [_check(s, ctx) for s in case.checks] + list(proc.checks)
+        judged_runs = {s.run or case.runs[0].name for s in case.checks if s.metric in ("completed", "stop_time")}
+        if any(s.metric == "all_completed" for s in case.checks):
+            judged_runs = set(results)
+        for n, r in stopped.items():
+            if n not in judged_runs:  # an unexpected stop fails the case with its reason
+                checks.append(Check(case.requirements[0], f"run {n} completed", False, "==", True, "", None, FAIL,
+                                    r.reason))
+    record["checks"] = [c.to_dict() for c in checks]
+    # outputs: time series, figures, tables
+    for i, (name, r) in enumerate(results.items()):
+        fname = "timeseries.csv" if i == 0 else f"timeseries-{name}.csv"
+        r.to_csv(case_dir / fname)
+        if i == 0:
+            record["timeseries"] = f"cases/{case.id}/{fname}"
+    record["figures"] = _figures(case, results, proc, case_dir)
+    record["tables"] = proc.tables + _run_tables(case, results)
+    record["wall_time_s"] = round(time.perf_counter() - t0, 3)
+    record["verdict"] = case_verdict(record["checks"], record["status"])
+    return record
+
+
+def _figures(case: Case, results: dict, proc: ProcedureResult, case_dir: Path) -> list[dict]:
+    from . import plots
+
+    figs = []
+    try:
+        if case.kind == "simulation":
+            for name, r in results.items():
+                figs.append((f"run-{name}", plots.simulation_figure(r, f"{case.id} ({name}): {case.title}"),
+                             f"Run {name}: commands, reference models and plant outputs; pseudo-controls; "
+                             "actuator positions and rates with their limits."))
+        elif case.kind == "inversion" and results:
+            figs.append(("inversion", plots.inversion_figure(results, f"{case.id}: {case.title}"),
+                         "Prescribed pseudo-control, achieved output derivative and inversion error."))
+        elif case.kind == "actuator" and results:
+            figs.append(("actuator", plots.actuator_figure(results, f"{case.id}: {case.title}"),
+                         "Actuator command, position and rate with the Table 1 limits (dotted)."))
+    except Exception as exc:  # noqa: BLE001 - a broken plot must not lose the case's verdicts
+        figs = []
+        proc.tables.append({"title": "figure not drawn", "columns": ["reason"], "rows": [[repr(exc)]]})
+    figs += list(proc.figures)
+    out = []
+    for name, svg, caption in figs:
+        (case_dir / f"{name}.svg").write_text(svg)
+        out.append({"file": f"cases/{case.id}/{name}.svg", "caption": caption})
+    return out
+
+
+def _run_tables(case: Case, results: dict) -> list[dict]:
+    if not results or case.kind != "simulation":
+        return []
+    rows = []
+    for name, r in results.items():
+        a = np.degrees(r["alpha"])
+        rows.append([name, r.status, f"{r.t[-1]:.2f}", f"{a.min():.3f} / {a.max():.3f}",
+                     f"{r['mach'].min():.4f} / {r['mach'].max():.4f}", r.reason or "-"])
+    return [{"title": "Runs: envelope use (REQ-PLT-05)",
+             "columns": ["run", "status", "t_end [s]", "alpha min / max [deg]", "Mach min / max", "reason"],
+             "rows": rows}]

@@ -1,0 +1,94 @@
+"""Run a set of cases and assemble the results document (schema ``f16verify-results/1``)."""
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import re
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Callable, Iterable
+
+from ..errors import CaseError
+from ..report import aggregate
+from ..report.environment import environment_stamp
+from ..report.registry import inconsistencies, requirements
+from .cases import Case, load_case
+from .runner import run_case
+
+SCHEMA = "f16verify-results/1"
+
+
+def error_record(path: Path, message: str) -> dict:
+    """The record of a case file that could not be loaded (it still appears in the report)."""
+    return {"id": path.stem, "title": f"invalid case file {path.name}", "kind": "analysis",
+            "purpose": "the case file could not be loaded", "thesis_refs": [], "requirements": [],
+            "assumptions": [], "setup": {"file": str(path)}, "status": "error", "reason": message,
+            "verdict": "FAIL", "wall_time_s": 0.0, "checks": [], "figures": [], "tables": [], "timeseries": None,
+            "findings": [], "section": ""}
+
+
+def _run_one(args: tuple[str, str]) -> dict:
+    path, out = args
+    return run_case(load_case(path), Path(out))
+
+
+def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
+              progress: Callable[[dict, int, int], None] | None = None) -> tuple[list[dict], list[str]]:
+    """Run every loadable case; returns (records in input order, load errors)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    records: list[dict | None] = [None] * len(paths)
+    errors: list[str] = []
+    todo = []
+    for i, p in enumerate(paths):
+        try:
+            load_case(p)
+            todo.append(i)
+        except CaseError as exc:
+            errors.append(str(exc))
+            records[i] = error_record(p, str(exc))
+    done = len(paths) - len(todo)
+    if jobs > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir))) for i in todo}
+            for i in todo:
+                records[i] = futures[i].result()
+                done += 1
+                if progress:
+                    progress(records[i], done, len(paths))
+    else:
+        for i in todo:
+            records[i] = _run_one((str(paths[i]), str(out_dir)))
+            done += 1
+            if progress:
+                progress(records[i], done, len(paths))
+    return [r for r in records if r is not None], errors
+
+
+def _findings(cases: list[dict]) -> list[dict]:
+    """Thesis inconsistencies referenced by the checks, and the cases' own findings."""
+    text = {c["id"]: " ".join([*(k.get("explanation") or "" for k in c["checks"]), *c.get("findings", [])])
+            for c in cases}
+    out = []
+    for inc in inconsistencies():
+        pat = re.compile(rf"\b{re.escape(inc['id'])}\b")
+        hits = [cid for cid, t in text.items() if pat.search(t)]
+        if hits:
+            out.append({"id": inc["id"], "title": inc["where"], "text": f"{inc['finding']} — {inc['consequence']}",
+                        "cases": hits})
+    for c in cases:
+        for k, f in enumerate(c.get("findings", [])):
+            out.append({"id": f"F-{c['id']}-{k + 1}", "title": c["title"], "text": f, "cases": [c["id"]]})
+    return out
+
+
+def build_document(cases: list[dict], started: _dt.datetime, wall_time: float) -> dict:
+    stamp = environment_stamp()
+    return {"schema": SCHEMA, **stamp, "started": started.isoformat(timespec="seconds"),
+            "wall_time_s": round(wall_time, 3), "summary": aggregate.summary(cases),
+            "requirements": aggregate.requirement_table(cases, requirements()), "cases": cases,
+            "findings": _findings(cases)}
+
+
+def default_jobs() -> int:
+    return max(1, min(2, os.cpu_count() or 1))

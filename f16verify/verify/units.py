@@ -1,0 +1,24 @@
+"""Units accepted in case files and their conversion to SI / radians (spec Sec. 1)."""
+from __future__ import annotations
+
+import math
+
+from ..errors import CaseError
+
+# factor from the case-file unit to the internal unit
+UNITS = {
+    "rad": 1.0, "deg": math.pi / 180.0,
+    "rad/s": 1.0, "deg/s": math.pi / 180.0,
+    "rad/s2": 1.0, "deg/s2": math.pi / 180.0,
+    "rad/s3": 1.0, "deg/s3": math.pi / 180.0,
+    "m/s": 1.0, "m/s2": 1.0, "m": 1.0, "s": 1.0, "g": 1.0, "1": 1.0, "": 1.0,
+    "fraction": 1.0, "%": 0.01, "ratio": 1.0, "count": 1.0, "1/s": 1.0, "K": 1.0, "Pa": 1.0, "kg/m3": 1.0,
+    "N": 1.0, "rad/s per deg": 1.0,
+}
+
+
+def factor(unit: str, where: str = "") -> float:
+    try:
+        return UNITS[unit]
+    except KeyError:
+        raise CaseError(f"{where}unknown unit {unit!r}; valid units: {', '.join(u for u in UNITS if u)}") from None
