@@ -9,7 +9,8 @@ Returned dict (stable; extra keys may be added, none removed)::
                      "structure": str, "inner_rm": str|None, "rd2_integrator_on": "de"|"e"|None,
                      "zeros": [[re, im], ...], "poles": [[re, im], ...],
                      "published": {"zeros": [...], "poles": [...]} | None,
-                     "agrees": bool|None, "max_abs_error": float|None, "hurwitz": bool,
+                     "agrees": bool|None, "agreement": {"zeros": bool, "poles": bool}|None,
+                     "max_abs_error": float|None, "hurwitz": bool,
                      "causes": [str, ...], "expected_deviation": str|None, "note": str}],
      "region": {"boundary", "params", "design_point", "inside", "margin", "rrb", "crb", "irb", ...}}
 
@@ -48,7 +49,7 @@ def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
     row = {"name": v.situation, "variant": v.variant, "structure": v.structure, "inner_rm": v.inner_description,
            "rd2_integrator_on": v.model.rd2_integrator_on if v.model.relative_degree == 2 else None,
            "zeros": as_pairs(zeros), "poles": as_pairs(poles), "published": None, "agrees": None,
-           "max_abs_error": None, "hurwitz": bool(np.all(poles.real < 0)), "causes": [],
+           "agreement": None, "max_abs_error": None, "hurwitz": bool(np.all(poles.real < 0)), "causes": [],
            "expected_deviation": None}
     notes = []
     pub, remark = published_entry(loop_id, v.situation) if compare_with_table else (None, "")
@@ -57,6 +58,7 @@ def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
         cp = compare(poles, pub["poles"], "poles", pub["poles_units"])
         row["published"] = {"zeros": as_pairs(pub["zeros"]), "poles": as_pairs(pub["poles"])}
         row["agrees"] = cz.agrees and cp.agrees
+        row["agreement"] = {"zeros": cz.agrees, "poles": cp.agrees}
         row["max_abs_error"] = round(max(cz.max_abs_error, cp.max_abs_error), 6)
         if row["agrees"]:
             notes.append(f"agrees with Table {table} (max |error| {row['max_abs_error']:.3f})")
@@ -83,7 +85,8 @@ def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
         if remark:
             notes.append(remark)
     elif compare_with_table is False and table is not None:
-        notes.append("computed with gains/reference model other than the printed ones: no table comparison")
+        notes.append("computed with gains, reference model or actuator other than the printed ones: "
+                     "no table comparison")
     if not row["hurwitz"]:
         notes.append("UNSTABLE: poles " + fmt_list([p for p in poles if p.real >= 0], 3))
     row["note"] = "; ".join(notes)
@@ -111,7 +114,9 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
     parameter plane (default Kp,Ki / Kp1,Kp2); ``rd2_integrator_on``: RD-2 controller whose
     characteristic polynomial is mapped (the pole table always shows both forms for RD-2
     loops); ``gains``/``rm_coefficients``: override or supply gains and reference model (required
-    for gamma3, nz2); ``actuators``: several actuator models intersect the region.
+    for gamma3, nz2); ``actuators``: several actuator models intersect the region (the pole
+    table then uses the nominal actuator; a single non-nominal one is used for the table too,
+    without table comparison).
     Raises :class:`UsageError` for unknown loops, malformed options, missing gains.
     """
     spec = _loop(loop_id)
@@ -121,9 +126,11 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
         raise UsageError(f"loop {loop_id} has no published gains (thesis §{spec.thesis_section}, not designed); "
                          f"supply {', '.join(GAIN_NAMES[spec.relative_degree])} and the reference model "
                          f"a0..a{spec.relative_degree - 1}")
-    custom = _custom(loop_id, gains, rm_coefficients)
-    variants = loop_variants(loop_id, gains=gains, rm_coefficients=rm_coefficients,
-                             actuator=actuators[0] if actuators and len(actuators) == 1 else None)
+    from .linear_models import actuator_of
+
+    table_actuator = actuators[0] if actuators and len(actuators) == 1 else None
+    custom = _custom(loop_id, gains, rm_coefficients) or (table_actuator not in (None, actuator_of(loop_id)))
+    variants = loop_variants(loop_id, gains=gains, rm_coefficients=rm_coefficients, actuator=table_actuator)
     rows = [situation_row(loop_id, v, compare_with_table=not custom and spec.table is not None) for v in variants]
     _cross_reference(rows)
     model = variants[0].model

@@ -86,6 +86,7 @@ def _region_lines(region: Optional[dict]) -> list[str]:
                  f" (s0 = {r['s0']}, admissible side {r['admissible_side']})" if kind == "rrb" else
                  f"{r['coefficients'][0]:.4g} + {r['coefficients'][1]:.4g} {p[0]} + {r['coefficients'][2]:.4g} {p[1]} = 0"
                  for r in region[kind] if r["active"]]
+        items = list(dict.fromkeys(items))  # identical lines of several models once
         lines.append(f"  {kind.upper()}: " + ("; ".join(items) if items else "none"))
     lines.append(f"  CRB: {len(region['crb_segments'])} curve(s), {len(region['crb'])} points in the window "
                  f"{[[round(v, 3) for v in w] for w in region['window']]}")

@@ -144,10 +144,17 @@ def published_entry(loop_id: str, situation: str) -> tuple[dict | None, str]:
 
 
 def fmt(z: complex, digits: int = 2) -> str:
-    """Compact text of a complex value (a ± bj; real values without the imaginary part)."""
+    """Compact text of a complex value (a ± bj; real values without the imaginary part).
+
+    A part below 0.1 in magnitude gets one more decimal (Tables 4 and 11 print -0.019, -0.034).
+    """
+    def part(x: float) -> str:
+        d = digits + 1 if 0 < abs(x) < 0.1 else digits
+        return f"{x:.{d}f}"
+
     if abs(z.imag) < 10 ** -(digits + 2):
-        return f"{z.real:.{digits}f}"
-    return f"{z.real:.{digits}f}{'+' if z.imag >= 0 else '-'}{abs(z.imag):.{digits}f}j"
+        return part(z.real)
+    return f"{part(z.real)}{'+' if z.imag >= 0 else '-'}{part(abs(z.imag))}j"
 
 
 def fmt_printed(z: complex, unit: complex | None) -> str:
