@@ -6,8 +6,10 @@ checks (the stability analysis judges pole tables itself, spec Sec. 10.5).
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -210,14 +212,14 @@ def actuator_random(case) -> ProcedureResult:
 @procedure
 def stability(case) -> ProcedureResult:
     """Tables 3-11, Fig. 33 and the parameter-space requirements (spec 10.4-10.5), by the analysis package."""
-    from ..analysis import api
+    from ..analysis import analyse_loop, region_figure
 
     loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.table is not None]
     wanted = set(case.requirements)
-    checks = [c for c in api.requirement_checks() if c.requirement in wanted]
+    checks = [copy.deepcopy(c) for c in _stability_checks() if c.requirement in wanted]
     tables, figures = [], []
     for lid in loops:
-        res = api.analyse_loop(lid)
+        res = analyse_loop(lid)
         rows = []
         for s in res["situations"]:
             pub = s["published"]
@@ -229,13 +231,21 @@ def stability(case) -> ProcedureResult:
                        "columns": ["situation", "variant", "zeros", "poles", "published zeros", "published poles",
                                    "agrees", "note"], "rows": rows})
         try:
-            svg = api.region_figure(lid)
+            svg = region_figure(lid)
             figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the "
                             f"({', '.join(res['region']['params'])}) plane, design point marked "
                             f"(margin {res['region']['margin']:.3g})"))
         except Exception as exc:  # a figure failure must not hide the tables
             tables.append({"title": f"{lid}: region figure not drawn", "columns": ["reason"], "rows": [[str(exc)]]})
     return ProcedureResult(checks=checks, tables=tables, figures=figures)
+
+
+@lru_cache(maxsize=1)
+def _stability_checks():
+    """All parameter-space and pole-table verdicts (computed once per process)."""
+    from ..analysis.requirements import requirement_checks
+
+    return tuple(requirement_checks())
 
 
 def _fmt_roots(pairs) -> str:
