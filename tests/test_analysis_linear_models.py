@@ -77,6 +77,11 @@ def test_rd3_model_equals_443_444(situation):
     m = build_model("gamma3", situation, gains=RD3, rm_coefficients=(8.0, 12.0, 6.0))
     tf = transfer_function(m)
     assert np.allclose([complex(tf(s)) for s in FREQS], [_reference(m, s) for s in FREQS], rtol=1e-7)
+    poles = zeros_poles(m)[1]
+    if situation == "no_pch":  # the triple RM pole (s + 2)^3 is reported as a clean triple root
+        assert np.sum(np.abs(poles + 2.0) < 1e-9) == 3 and len(poles) == 8
+    else:
+        assert len(poles) == 5  # (4.44): quintic s^3 (s^2/w0^2 + ...)/a0 + ...
 
 
 def test_rd3_without_gains_is_a_usage_error():
