@@ -60,11 +60,13 @@ def plot_region(region: RegionMap, title: str | None = None):
 
 
 def figure_svg(fig) -> str:
-    """SVG text of a figure (for inline embedding)."""
+    """SVG text of a figure (for inline embedding); deterministic: fixed id salt, no date."""
+    import matplotlib
     from matplotlib.backends.backend_svg import FigureCanvasSVG
 
     buf = io.StringIO()
-    FigureCanvasSVG(fig).print_svg(buf)
+    with matplotlib.rc_context({"svg.hashsalt": "f16verify"}):
+        FigureCanvasSVG(fig).print_svg(buf, metadata={"Date": None})
     return buf.getvalue()
 
 

@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import UsageError
 from ..fcs import codes as C
 from ..fcs.controller import N_SLOT_LOG, SL_CMD, SL_E, SL_NU, SL_NUH, SL_NUHAT, SL_NURM, SL_OUT, SL_RM, SL_RM1, SL_RM2
+from ..fcs.error_controller import RD2_INTEGRATOR, error_controller_gains
 from ..fcs.loops import LOOP_IDS, ReferenceModel, cascade, loop
 from ..fcs.onboard import measured_outputs
 from ..plant import aerodynamics as A
@@ -41,7 +42,6 @@ _GLOBAL_FIELDS = (("t", K.L_T), ("V", K.L_V), ("alpha", K.L_ALPHA), ("q", K.L_Q)
                   ("dth", K.L_DTH), ("dth_dot", K.L_DTH_DOT), ("dth_cmd", K.L_DTH_CMD), ("thrust", K.L_THRUST),
                   ("V_dot", K.L_VDOT), ("alpha_dot", K.L_ADOT), ("q_dot", K.L_QDOT), ("gamma_dot", K.L_GDOT),
                   ("inversion_flag", K.L_FLAG))
-RD2_INTEGRATOR = ("de", "e")
 
 
 @dataclass(frozen=True)
@@ -51,23 +51,6 @@ class LoopSettings:
     gains: Mapping[str, float] | None = None
     reference_model: ReferenceModel | None = None
     pch: bool = True
-
-
-def _error_gains(rd: int, gains: Mapping[str, float], rd2_integrator_on: str, loop_id: str):
-    """kp/ki vectors on (e, e', e'') of the generic error controller (4.9)."""
-    g = dict(gains)
-    try:
-        if rd == 1:  # (4.24)
-            return (g["Kp"], 0.0, 0.0), (g["Ki"], 0.0, 0.0)
-        if rd == 2:  # (4.35), R-15 / I-07
-            kp = (g["Kp2"], g["Kp1"], 0.0)
-            ki = (0.0, g["Ki"], 0.0) if rd2_integrator_on == "de" else (g["Ki"], 0.0, 0.0)
-            return kp, ki
-        # (4.42): PI on e'' (Kp1, Ki1), PI on e' (Kp2, Ki2), P on e (Kp3)
-        return (g["Kp3"], g["Kp2"], g["Kp1"]), (g["Ki2"], g["Ki1"], 0.0)
-    except KeyError as exc:
-        raise UsageError(f"loop {loop_id}: missing gain {exc.args[0]} (RD-{rd} needs "
-                         f"{'Kp, Ki' if rd == 1 else 'Kp1, Kp2, Ki' if rd == 2 else 'Kp1, Ki1, Kp2, Ki2, Kp3'})") from None
 
 
 def _resolve_loops(loops: Sequence[str] | str) -> tuple[list[str], bool]:
@@ -166,7 +149,11 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
                              "pass gains= and reference_models= for it")
         if rm.order != spec.relative_degree:
             raise UsageError(f"loop {lid}: reference model order {rm.order} != relative degree {spec.relative_degree}")
-        kp, ki = _error_gains(spec.relative_degree, g, rd2_integrator_on, lid)
+        try:
+            kp, ki = error_controller_gains(spec.relative_degree, g, rd2_integrator_on)
+        except UsageError as exc:
+            raise UsageError(f"loop {lid}: {exc}") from None
+        kp, ki = kp + [0.0] * (3 - len(kp)), ki + [0.0] * (3 - len(ki))
         use_pch = pch if isinstance(pch, bool) else bool(pch.get(lid, True))
         row = lp[s]
         row[C.LP_CODE] = C.CODE[lid]

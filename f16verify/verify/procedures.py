@@ -213,6 +213,7 @@ def actuator_random(case) -> ProcedureResult:
 def stability(case) -> ProcedureResult:
     """Tables 3-11, Fig. 33 and the parameter-space requirements (spec 10.4-10.5), by the analysis package."""
     from ..analysis import analyse_loop, region_figure
+    from . import plots  # noqa: F401 - deterministic SVG settings before any figure is drawn
 
     loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.table is not None]
     wanted = set(case.requirements)

@@ -1,0 +1,119 @@
+"""The run/run-all/report commands end to end on small cases: exit codes, JSON/JUnit/HTML agreement."""
+import json
+import re
+import shutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from f16verify.cli import app
+
+ANSI = re.compile(r"\x1b\[[0-9;]*m")
+runner = CliRunner()
+CASES = Path(__file__).resolve().parents[1] / "cases"
+
+
+def invoke(*args):
+    r = runner.invoke(app, list(args), env={"CI": "1", "NO_COLOR": "1"})
+    return r.exit_code, ANSI.sub("", r.output)
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    code, text = invoke("run", "PLT-ATM", "T-ACT-2", "TAB-04", "--out", str(out))
+    return out, code, text
+
+
+def test_run_writes_consistent_outputs(small_run):
+    out, code, text = small_run
+    assert code == 0, text
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["schema"] == "f16verify-results/1"
+    ids = [c["id"] for c in doc["cases"]]
+    assert ids == ["PLT-ATM", "T-ACT-2", "TAB-04"]
+    checks = [k for c in doc["cases"] for k in c["checks"]]
+    assert all(k["verdict"] in ("PASS", "FAIL", "DEVIATION", "INFO") for k in checks)
+    assert any(k["verdict"] == "DEVIATION" for k in checks)  # I-12 (engine 50 % time)
+    root = ET.parse(out / "junit.xml").getroot()
+    cases = root.findall(".//testcase")
+    assert len(cases) == len(checks)
+    assert int(root.get("failures")) == sum(k["verdict"] == "FAIL" for k in checks) == 0
+    html = (out / "index.html").read_text()
+    for cid in ids:
+        assert cid in html
+    for req in doc["requirements"]:
+        assert req["id"] in html
+    assert (out / "cases" / "T-ACT-2" / "timeseries.csv").is_file()
+    assert 'src="http' not in html
+
+
+def test_failing_check_gives_exit_1_and_is_marked(tmp_path):
+    text = (CASES / "PLT-TRIM.toml").read_text().replace('threshold = 1e-10', 'threshold = 1e-30')
+    case = tmp_path / "trim-strict.toml"
+    case.write_text(text.replace('id = "PLT-TRIM"', 'id = "TRIM-STRICT"'))
+    code, out_text = invoke("run", str(case), "--out", str(tmp_path / "out"))
+    assert code == 1, out_text
+    doc = json.loads((tmp_path / "out" / "results.json").read_text())
+    failed = [k for k in doc["cases"][0]["checks"] if k["verdict"] == "FAIL"]
+    assert len(failed) == 1 and failed[0]["passed"] is False
+    root = ET.parse(tmp_path / "out" / "junit.xml").getroot()
+    assert len(root.findall(".//failure")) == 1
+    assert "FAIL" in (tmp_path / "out" / "index.html").read_text()
+
+
+def test_malformed_case_exit_2_one_line_no_traceback(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('id = "BAD"\ntitle = 3\n')
+    code, text = invoke("run", str(bad), "--out", str(tmp_path / "o"))
+    assert code == 2
+    assert "Traceback" not in text
+    assert "bad.toml: title: expected str" in text
+
+
+def test_run_all_keeps_good_results_when_one_case_is_invalid(tmp_path):
+    folder = tmp_path / "cases"
+    folder.mkdir()
+    shutil.copy(CASES / "PLT-ATM.toml", folder)
+    (folder / "BROKEN.toml").write_text('id = "BROKEN"\nkind = "simulation"\n')
+    code, text = invoke("run-all", "--folder", str(folder), "--out", str(tmp_path / "o"), "--no-pdf", "--jobs", "1")
+    assert code == 2
+    doc = json.loads((tmp_path / "o" / "results.json").read_text())
+    by_id = {c["id"]: c for c in doc["cases"]}
+    assert by_id["PLT-ATM"]["verdict"] == "PASS"
+    assert by_id["BROKEN"]["status"] == "error" and by_id["BROKEN"]["verdict"] == "FAIL"
+    assert "BROKEN" in (tmp_path / "o" / "index.html").read_text()
+
+
+def test_unknown_case_id(tmp_path):
+    code, text = invoke("run", "NO-SUCH-CASE", "--out", str(tmp_path))
+    assert code == 2 and "unknown case 'NO-SUCH-CASE'" in text
+
+
+def test_report_rerenders_same_html(small_run, tmp_path):
+    out, _, _ = small_run
+    first = (out / "index.html").read_text()
+    code, text = invoke("report", str(out / "results.json"), "--out", str(tmp_path / "re"))
+    assert code == 0, text
+    assert (tmp_path / "re" / "index.html").read_text() == first
+
+
+def _strip_times(doc):
+    doc = json.loads(json.dumps(doc))
+    doc.pop("started"), doc.pop("wall_time_s")
+    for c in doc["cases"]:
+        c.pop("wall_time_s")
+    return doc
+
+
+def test_two_runs_identical_apart_from_timestamps(small_run, tmp_path):
+    out, _, _ = small_run
+    code, _ = invoke("run", "PLT-ATM", "T-ACT-2", "TAB-04", "--out", str(tmp_path / "again"))
+    assert code == 0
+    a = json.loads((out / "results.json").read_text())
+    b = json.loads((tmp_path / "again" / "results.json").read_text())
+    assert _strip_times(a) == _strip_times(b)
+    for name in ("T-ACT-2/timeseries.csv", "TAB-04/region_V1.svg"):
+        assert (out / "cases" / name).read_bytes() == (tmp_path / "again" / "cases" / name).read_bytes()

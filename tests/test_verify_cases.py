@@ -1,0 +1,94 @@
+"""Case files: validation errors are one line naming file, key and problem; metrics on real runs."""
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+from f16verify.errors import CaseError
+from f16verify.sim import signals as S
+from f16verify.sim import simulate
+from f16verify.verify.cases import discover, load_case
+from f16verify.verify.metrics import RunContext, compute
+
+GOOD = """
+id = "MINI"
+title = "mini case"
+kind = "simulation"
+purpose = "a short alpha step"
+requirements = ["REQ-SIM-01"]
+
+[setup]
+loops = ["alpha2", "V1"]
+duration = 3.0
+
+[setup.commands.alpha2]
+kind = "multistep"
+times = [0.5]
+values = [2.0]
+unit = "deg"
+
+[[checks]]
+requirement = "REQ-SIM-01"
+name = "completes"
+metric = "completed"
+comparator = "=="
+threshold = true
+"""
+
+
+def write(tmp_path, text, name="case.toml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def test_shipped_cases_all_load():
+    paths = discover()
+    assert len(paths) >= 30
+    ids = [load_case(p).id for p in paths]
+    assert len(set(ids)) == len(ids)
+    for tid in ("T-ACT-1", "T-ACT-2", "T-ACT-3", "T3-1", "T3-8", "S5-1", "S5-7", "TAB-03", "TAB-11", "PSA"):
+        assert tid in ids
+
+
+def test_good_case_loads_with_si_units(tmp_path):
+    case = load_case(write(tmp_path, GOOD))
+    sig, relative = case.runs[0].setup["commands"]["alpha2"]
+    assert relative and sig(np.array([1.0]))[0] == pytest.approx(math.radians(2.0))
+
+
+@pytest.mark.parametrize("mutation,pattern", [
+    (lambda t: t.replace('title = "mini case"', 'title = "mini case"\ncolour = "red"'), r"colour: unknown key"),
+    (lambda t: t.replace('duration = 3.0', 'duration = "long"'), r"setup.duration: expected a number"),
+    (lambda t: t.replace('loops = ["alpha2", "V1"]', 'loops = ["alpha9", "V1"]'), r"setup.loops\[0\]: unknown loop 'alpha9'"),
+    (lambda t: t.replace('values = [2.0]', 'values = [120.0]'), r"setup.commands.alpha2: commands angle of attack .* outside the aerodynamic envelope"),
+    (lambda t: t.replace('metric = "completed"', 'metric = "wobble"'), r"checks\[0\].metric: unknown metric 'wobble'"),
+    (lambda t: t.replace('requirement = "REQ-SIM-01"\nname', 'requirement = "REQ-XYZ-99"\nname'), r"checks\[0\].requirement: unknown requirement id"),
+    (lambda t: t.replace('unit = "deg"', 'unit = "furlong"'), r"unknown unit 'furlong'"),
+    (lambda t: t + "\n[[[", r"malformed TOML"),
+])
+def test_validation_errors_are_one_line(tmp_path, mutation, pattern):
+    p = write(tmp_path, mutation(GOOD))
+    with pytest.raises(CaseError, match=pattern) as ei:
+        load_case(p)
+    msg = str(ei.value)
+    assert "\n" not in msg and msg.startswith(str(p))
+
+
+def test_metrics_on_a_step_response():
+    D = math.radians
+    r = simulate(["alpha2", "V1"], {"alpha2": S.MultiStep((1.0, 5.0), (D(3), 0.0))}, duration=9.0, pch=False)
+    ctx = RunContext({"main": r})
+    rise = compute(ctx, "rise_time", None, {"signal": "alpha", "cmd_signal": "alpha2.cmd", "fraction": 0.9})
+    settle = compute(ctx, "settling_time", None, {"signal": "alpha", "cmd_signal": "alpha2.cmd", "band": 0.02})
+    over = compute(ctx, "overshoot", None, {"signal": "alpha", "cmd_signal": "alpha2.cmd"})
+    assert 0.0 < rise < settle < 4.0
+    assert 0.0 <= over < 0.5
+    diff = compute(ctx, "max_abs_diff", None, {"signal": "alpha2.rm", "reference_signal": "alpha",
+                                                 "normalise_by_step": "alpha2.cmd"})
+    manual = np.abs(r["alpha2.rm"] - r["alpha"]).max() / D(3)
+    assert diff == pytest.approx(manual)
+    sat = compute(ctx, "saturation_time", None, {"actuator": "elevator", "kind": "rate"})
+    assert sat >= 0.0
+    assert compute(ctx, "completed", None, {}) is True
