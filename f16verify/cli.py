@@ -170,6 +170,15 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
         typer.echo(f"  {name}: {path}")
 
 
+def _register_subcommands() -> None:
+    from .analysis.command import register
+
+    register(app)
+
+
+_register_subcommands()
+
+
 def main() -> None:
     try:
         app()

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from ..errors import EnvelopeError, TrimError
@@ -110,11 +109,13 @@ class Mode:
     zeta: float
 
 
-def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6) -> control.StateSpace:
+def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6):
     """Numerical Jacobians (central differences) at a trim point as a python-control StateSpace.
 
     States V, alpha, q, theta, x_e, h; inputs elevator [rad], throttle; outputs = states.
     """
+    import control  # imported here: it costs ~1 s and only linearisation needs it
+
     x0, u0 = point.state, point.controls
     a = np.empty((N_STATE, N_STATE))
     b = np.empty((N_STATE, 2))
@@ -130,7 +131,7 @@ def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6) -> control.St
                       states=list(STATE_NAMES), inputs=list(INPUT_NAMES), outputs=list(STATE_NAMES))
 
 
-def longitudinal_modes(sys: control.StateSpace) -> list[Mode]:
+def longitudinal_modes(sys) -> list[Mode]:
     """Short-period and phugoid modes from the [V, alpha, q, theta] block."""
     poles = np.linalg.eigvals(np.asarray(sys.A)[:4, :4])
     cplx = sorted([p for p in poles if p.imag > 1e-9], key=abs)
