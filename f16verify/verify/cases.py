@@ -299,8 +299,22 @@ def case_dir() -> Path:
     return here
 
 
+SECTION_ORDER = ("Plant (thesis ch. 2)", "Actuators (thesis §2.2)", "Inversion (thesis ch. 3)",
+                 "Stability (thesis §4.2)", "Closed loop (thesis ch. 5)", "Beyond the thesis")
+
+
+def _order_key(path: Path) -> tuple[int, str]:
+    try:
+        section = tomllib.loads(path.read_text()).get("section", "")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+        section = ""
+    rank = SECTION_ORDER.index(section) if section in SECTION_ORDER else len(SECTION_ORDER)
+    return rank, path.stem
+
+
 def discover(folder: Path | None = None) -> list[Path]:
-    return sorted((folder or case_dir()).glob("*.toml"))
+    """The case files of a folder in report order: by section (thesis chapter order), then id."""
+    return sorted((folder or case_dir()).glob("*.toml"), key=_order_key)
 
 
 def resolve(spec: str, folder: Path | None = None) -> Path:
