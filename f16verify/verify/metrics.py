@@ -61,6 +61,12 @@ def _steps(r, cmd_signal, min_change=1e-9):
     return [(i, r.t[i], c[i - 1], c[i]) for i in idx]
 
 
+def _selected(r, cmd_signal, step_index=None):
+    """The segments of :func:`_segments`, or only the ``step_index``-th one."""
+    segs = _segments(r, cmd_signal)
+    return segs if step_index is None else segs[step_index:step_index + 1]
+
+
 def _segments(r, cmd_signal):
     """Each command step with its hold interval [index of change, index before the next change]."""
     steps = _steps(r, cmd_signal)
@@ -132,9 +138,7 @@ def rise_time(ctx, run=None, signal="", cmd_signal="", fraction=0.9, step_index=
     r = ctx.get(run)
     y = r[signal]
     out = []
-    for k, (i, j, a, b) in enumerate(_segments(r, cmd_signal)):
-        if step_index is not None and k != step_index:
-            continue
+    for i, j, a, b in _selected(r, cmd_signal, step_index):
         y0 = y[i - 1]
         prog = (y[i:j + 1] - y0) / (b - a)
         hit = np.nonzero(prog >= fraction)[0]
@@ -148,9 +152,7 @@ def settling_time(ctx, run=None, signal="", cmd_signal="", band=0.02, step_index
     r = ctx.get(run)
     y = r[signal]
     out = []
-    for k, (i, j, a, b) in enumerate(_segments(r, cmd_signal)):
-        if step_index is not None and k != step_index:
-            continue
+    for i, j, a, b in _selected(r, cmd_signal, step_index):
         err = np.abs(y[i:j + 1] - b) > band * abs(b - a)
         outside = np.nonzero(err)[0]
         if outside.size == 0:
