@@ -83,7 +83,8 @@ def qdot_allocation(nu_qdot, q, p):
 
 @njit
 def _cm_at(tabs, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, scratch):
-    A.coefficients_kernel(tabs.tab, tabs.grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, False, 0, scratch)
+    A.coefficients_kernel(tabs.tab, tabs.grid, tabs.smooth, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, False, 0,
+                          scratch)
     return scratch[A.CM]
 
 

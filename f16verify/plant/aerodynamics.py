@@ -11,10 +11,19 @@ The leading-edge flap is undeflected (full LEF increment), the cg-transfer arm i
 of the chord (R-05/I-11), ``eta_el`` is included by default (spec 2.7.2, option to drop it).
 
 The same kernel returns the partial derivatives the inversions need (spec Sec. 2.7.5), per
-radian, in one of two modes:
+radian, in one of three modes:
 
 * ``GRADIENT`` (default, A-07): the thesis' precomputed derivative tables, interpolated;
-* ``EXACT``: the slope of the multilinear interpolant (second derivatives are zero).
+* ``EXACT``: the slope of the multilinear interpolant (second derivatives are zero);
+* ``SMOOTH`` (beyond the thesis, §6.2 item 2 / EXT-02): every table replaced by its
+  interpolating cubic (not-a-knot, tensor-product) spline (:mod:`.smooth`); the coefficient
+  *values* and all first and second partials come from that C2 surface, so the on-board model
+  is one consistent smooth function.  Mixed partials are returned as well (``C*_AE``) although
+  the thesis' laws neglect them (3.69).
+
+The mode also selects the value surface: multilinear tables for ``GRADIENT``/``EXACT``, the
+spline surface for ``SMOOTH`` (which is how the plant flies the smooth tables,
+``F16(surface="smooth")``).
 """
 from __future__ import annotations
 
@@ -22,32 +31,39 @@ import math
 
 from .._jit import njit
 from . import tables as T
+from . import smooth as SM
 from .interp import bilin_k, bilin_slopes_k, cell_n, lin_k, lin_row_k
 
-GRADIENT, EXACT = 0, 1
-DERIVATIVE_MODES = {"gradient": GRADIENT, "exact": EXACT}
+GRADIENT, EXACT, SMOOTH = 0, 1, 2
+DERIVATIVE_MODES = {"gradient": GRADIENT, "exact": EXACT, "smooth": SMOOTH}
 
 # layout of the coefficient vector written by ``coefficients_kernel``
 (CX, CZ, CM, CX_A, CZ_A, CM_A, CX_E, CZ_E, CM_E,
- CX_AA, CZ_AA, CM_AA, CX_EE, CZ_EE, CM_EE, CX_Q, CZ_Q) = range(17)
-N_COEF = 17  # CX_Q, CZ_Q: d/d(q_hat) of C_X, C_Z (damping terms of 2.29-2.30)
+ CX_AA, CZ_AA, CM_AA, CX_EE, CZ_EE, CM_EE, CX_Q, CZ_Q, CX_AE, CZ_AE, CM_AE) = range(20)
+N_COEF = 20  # CX_Q, CZ_Q: d/d(q_hat) of C_X, C_Z (damping terms of 2.29-2.30); C*_AE: mixed
+# alpha-eta partials (smooth mode only, zero otherwise)
 
 _D = 180.0 / math.pi
 _D2 = _D * _D
 
 
 @njit(inline="always")
-def coefficients_kernel(tab, grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, out):
+def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, out):
     """Total coefficients (and, if ``want_derivs``, their alpha/eta partials per rad) into ``out``.
 
-    ``tab``/``grid`` are the arrays of :class:`~f16verify.plant.tables.AeroTables`.  The
-    caller guarantees the arguments are inside the envelope.
+    ``tab``/``grid``/``sc`` are the arrays of :class:`~f16verify.plant.tables.AeroTables`.
+    ``mode`` = GRADIENT | EXACT (multilinear values) | SMOOTH (spline values and partials).
+    The caller guarantees the arguments are inside the envelope.
     """
     ga, ge, g3 = grid[T.G_ALPHA], grid[T.G_DH1], grid[T.G_DH3]
     ia, wa = cell_n(ga, 20, alpha_deg)
     ie, we = cell_n(ge, 5, eta_deg)
     i3, w3 = cell_n(g3, 7, eta_deg)
     ie0, we0 = 2, 0.0  # eta = 0 is the DH1 breakpoint of index 2
+    if mode == SMOOTH:
+        _smooth_kernel(sc, alpha_deg - ga[ia], ia, eta_deg - ge[ie], ie, eta_deg - g3[i3], i3, qhat, cg_arm,
+                       use_eta_el, want_derivs, out)
+        return
 
     cxd = bilin_k(tab, T.CXD, ia, wa, ie, we)
     czd = bilin_k(tab, T.CZD, ia, wa, ie, we)
@@ -70,6 +86,9 @@ def coefficients_kernel(tab, grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el,
     out[CM] = cm
     out[CX_Q] = cxq
     out[CZ_Q] = czq
+    out[CX_AE] = 0.0
+    out[CZ_AE] = 0.0
+    out[CM_AE] = 0.0
     if not want_derivs:
         return
 
@@ -154,3 +173,72 @@ def coefficients_kernel(tab, grid, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el,
     out[CX_EE] = cxd_ee * _D2
     out[CZ_EE] = czd_ee * _D2
     out[CM_EE] = cm_ee * _D2
+
+
+@njit(inline="always")
+def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_derivs, out):
+    """Build-up (2.29)-(2.33) on the spline surface (:mod:`.smooth`): values and partials per rad.
+
+    ``xa``, ``ye``, ``y3``: offsets [deg] of alpha and eta in their ALPHA1, DH1, DH3 cells.
+    The lef bracket's C_*,d(alpha, 0) is the bicubic of DH1 cell 2 (eta = 0 is its left edge).
+    """
+    x_, x_a, x_e, x_aa, x_ee, x_ae = SM.poly2(sc, SM.S_CXD, ia, xa, ie, ye)
+    z_, z_a, z_e, z_aa, z_ee, z_ae = SM.poly2(sc, SM.S_CZD, ia, xa, ie, ye)
+    m_, m_a, m_e, m_aa, m_ee, m_ae = SM.poly2(sc, SM.S_CMD, ia, xa, ie, ye)
+    x0, x0_a, _, x0_aa, _, _ = SM.poly2(sc, SM.S_CXD, ia, xa, 2, 0.0)
+    z0, z0_a, _, z0_aa, _, _ = SM.poly2(sc, SM.S_CZD, ia, xa, 2, 0.0)
+    m0, m0_a, _, m0_aa, _, _ = SM.poly2(sc, SM.S_CMD, ia, xa, 2, 0.0)
+    d_, d_a, d_e, d_aa, d_ee, d_ae = SM.poly2(sc, SM.S_DS, ia, xa, i3, y3)
+    if use_eta_el:
+        el, el_e, el_ee = SM.poly1_eta(sc, SM.S_ETA_EL, ie, ye)
+    else:
+        el, el_e, el_ee = 1.0, 0.0, 0.0
+    a0 = SM.S_ALPHA0
+    lx, lx_a, lx_aa = SM.poly1_alpha(sc, a0 + 0, ia, xa)
+    lz, lz_a, lz_aa = SM.poly1_alpha(sc, a0 + 1, ia, xa)
+    lm, lm_a, lm_aa = SM.poly1_alpha(sc, a0 + 2, ia, xa)
+    qx1, qx1_a, qx1_aa = SM.poly1_alpha(sc, a0 + 3, ia, xa)
+    qz1, qz1_a, qz1_aa = SM.poly1_alpha(sc, a0 + 4, ia, xa)
+    qm1, qm1_a, qm1_aa = SM.poly1_alpha(sc, a0 + 5, ia, xa)
+    qx2, qx2_a, qx2_aa = SM.poly1_alpha(sc, a0 + 6, ia, xa)
+    qz2, qz2_a, qz2_aa = SM.poly1_alpha(sc, a0 + 7, ia, xa)
+    qm2, qm2_a, qm2_aa = SM.poly1_alpha(sc, a0 + 8, ia, xa)
+    dcm, dcm_a, dcm_aa = SM.poly1_alpha(sc, a0 + 9, ia, xa)
+    cxq, czq, cmq = qx1 + qx2, qz1 + qz2, qm1 + qm2
+    cx = x_ + (lx - x0) + qhat * cxq
+    cz = z_ + (lz - z0) + qhat * czq
+    cm = cz * cg_arm + el * m_ + (lm - m0) + qhat * cmq + dcm + d_
+    out[CX] = cx
+    out[CZ] = cz
+    out[CM] = cm
+    out[CX_Q] = cxq
+    out[CZ_Q] = czq
+    if not want_derivs:
+        out[CX_AE] = 0.0
+        out[CZ_AE] = 0.0
+        out[CM_AE] = 0.0
+        return
+    cx_a = x_a + lx_a - x0_a + qhat * (qx1_a + qx2_a)
+    cz_a = z_a + lz_a - z0_a + qhat * (qz1_a + qz2_a)
+    cm_a = cz_a * cg_arm + el * m_a + lm_a - m0_a + qhat * (qm1_a + qm2_a) + dcm_a + d_a
+    cx_aa = x_aa + lx_aa - x0_aa + qhat * (qx1_aa + qx2_aa)
+    cz_aa = z_aa + lz_aa - z0_aa + qhat * (qz1_aa + qz2_aa)
+    cm_aa = cz_aa * cg_arm + el * m_aa + lm_aa - m0_aa + qhat * (qm1_aa + qm2_aa) + dcm_aa + d_aa
+    cm_e = z_e * cg_arm + el * m_e + el_e * m_ + d_e
+    cm_ee = z_ee * cg_arm + el * m_ee + 2.0 * el_e * m_e + el_ee * m_ + d_ee
+    cm_ae = z_ae * cg_arm + el * m_ae + el_e * m_a + d_ae
+    out[CX_A] = cx_a * _D
+    out[CZ_A] = cz_a * _D
+    out[CM_A] = cm_a * _D
+    out[CX_E] = x_e * _D
+    out[CZ_E] = z_e * _D
+    out[CM_E] = cm_e * _D
+    out[CX_AA] = cx_aa * _D2
+    out[CZ_AA] = cz_aa * _D2
+    out[CM_AA] = cm_aa * _D2
+    out[CX_EE] = x_ee * _D2
+    out[CZ_EE] = z_ee * _D2
+    out[CM_EE] = cm_ee * _D2
+    out[CX_AE] = x_ae * _D2
+    out[CZ_AE] = z_ae * _D2
+    out[CM_AE] = cm_ae * _D2

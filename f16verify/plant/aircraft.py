@@ -95,6 +95,10 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     """Fill ``out`` (layout ``Q_*``) with forces, moments, outputs and, optionally, the
     partial derivatives used by the inversions.  Returns ``(status, value)``.
 
+    ``mode`` is the derivative mode of :mod:`.aerodynamics` and with it the value surface:
+    GRADIENT/EXACT evaluate the multilinear tables, SMOOTH the spline surface (a plant
+    evaluation passes its surface's mode with ``want_derivs`` False).
+
     Kinematic-frame force sums (2.17), moment (2.18), EoM (2.34)-(2.36), outputs (2.40),
     (2.41); lift derivatives (3.55)-(3.57) and second partials (3.70)-(3.72); the
     derivative chain (3.51), (3.53), (3.54), (3.63), (3.75) with the measured elevator rate.
@@ -116,7 +120,7 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     qhat = q * cbar / (2.0 * v)
     c = out[Q_COEF:]
     e_deg = min(max(eta * 57.29577951308232, -25.0), 25.0)
-    A.coefficients_kernel(tabs.tab, tabs.grid, alpha * 57.29577951308232, e_deg, qhat, p[P_CG_ARM],
+    A.coefficients_kernel(tabs.tab, tabs.grid, tabs.smooth, alpha * 57.29577951308232, e_deg, qhat, p[P_CG_ARM],
                           p[P_ETA_EL] > 0.5, want_derivs, mode, c)
     sa, ca = math.sin(alpha), math.cos(alpha)
     gamma = theta - alpha
@@ -168,9 +172,12 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
 
 
 @njit
-def state_derivative(x, eta, dth, p, tabs, eng, work, dx):
-    """Equations of motion (2.34)-(2.39) into ``dx``; returns ``(status, value)``."""
-    status, bad = evaluate(x, eta, dth, 0.0, p, tabs, eng, False, 0, work)
+def state_derivative(x, eta, dth, p, tabs, eng, surface, work, dx):
+    """Equations of motion (2.34)-(2.39) into ``dx``; returns ``(status, value)``.
+
+    ``surface``: the value mode of the flown tables (0 multilinear, ``aerodynamics.SMOOTH``).
+    """
+    status, bad = evaluate(x, eta, dth, 0.0, p, tabs, eng, False, surface, work)
     if status != E.OK:
         return status, bad
     v, gamma = x[IV], work[Q_GAMMA]
@@ -183,19 +190,40 @@ def state_derivative(x, eta, dth, p, tabs, eng, work, dx):
     return E.OK, 0.0
 
 
+SURFACES = {"multilinear": A.GRADIENT, "smooth": A.SMOOTH}
+
+
 @dataclass(frozen=True)
 class F16:
     """The F-16 longitudinal aircraft model (plant or on-board copy).
 
     ``variant`` selects the aerodynamic data (``"sonneveldt"`` default, A-05, or
     ``"russell"``); ``constants`` the App. B data and the A-01/A-03 assumptions.
+
+    ``surface`` (beyond the thesis) is the interpolant of the tables this aircraft *flies*
+    (plant role, trim, :meth:`derivatives`, :meth:`coefficients`, :meth:`quantities` without
+    derivatives): ``"multilinear"`` (default, §2.1.6) or ``"smooth"`` (the interpolating cubic
+    splines of :mod:`.smooth`).  As an on-board model the surface follows the derivative mode
+    (``gradient``/``exact``: multilinear, ``smooth``: splines), so ``F16(surface="smooth")`` as
+    plant with derivative mode ``smooth`` isolates derivative quality, and the multilinear
+    plant with mode ``smooth`` adds the model mismatch between the two surfaces.
     """
 
     variant: str = "sonneveldt"
     constants: AircraftConstants = field(default_factory=AircraftConstants)
+    surface: str = "multilinear"
 
     def __post_init__(self):
         aero_tables(self.variant)  # validates the variant name early
+        if self.surface not in SURFACES:
+            from ..errors import UsageError
+
+            raise UsageError(f"unknown table surface {self.surface!r}; valid: {', '.join(SURFACES)}")
+
+    @property
+    def surface_mode(self) -> int:
+        """The value mode the kernels use when this aircraft is flown (0 or ``A.SMOOTH``)."""
+        return SURFACES[self.surface]
 
     @property
     def tables(self) -> AeroTables:
@@ -216,18 +244,19 @@ class F16:
     def quantities(self, x, u, elevator_rate: float = 0.0, derivatives: str | None = None) -> np.ndarray:
         """Every quantity of the ``Q_*`` layout at state ``x`` and input ``u``.
 
-        ``derivatives`` = None (forces only), ``"gradient"`` or ``"exact"``.
+        ``derivatives`` = None (forces only, on this aircraft's ``surface``), ``"gradient"``,
+        ``"exact"`` (multilinear values) or ``"smooth"`` (spline values and partials).
         Raises :class:`~f16verify.errors.EnvelopeError` outside the envelope.
         """
         out = np.zeros(N_Q)
-        mode = A.DERIVATIVE_MODES[derivatives] if derivatives else 0
+        mode = A.DERIVATIVE_MODES[derivatives] if derivatives else self.surface_mode
         status, bad = evaluate(np.asarray(x, float), float(u[0]), float(u[1]), float(elevator_rate),
                                self.params, self.tables, self.engine, derivatives is not None, mode, out)
         E.raise_for_status(status, bad)
         return out
 
     def coefficients(self, alpha: float, elevator: float, q: float, speed: float) -> tuple[float, float, float]:
-        """Total (C_X, C_Z, C_m) at beta = 0 for alpha, elevator [rad], q [rad/s], V [m/s]."""
+        """Total (C_X, C_Z, C_m) at beta = 0 for alpha, elevator [rad], q [rad/s], V [m/s] (on ``surface``)."""
         a_deg, e_deg = math.degrees(alpha), math.degrees(elevator)
         if not E.ALPHA_DEG[0] <= a_deg <= E.ALPHA_DEG[1]:
             E.raise_for_status(E.ALPHA, a_deg)
@@ -235,21 +264,27 @@ class F16:
             E.raise_for_status(E.ELEVATOR, e_deg)
         out = np.zeros(A.N_COEF)
         qhat = q * self.constants.chord / (2.0 * speed)
-        A.coefficients_kernel(self.tables.tab, self.tables.grid, a_deg, e_deg, qhat, self.constants.cg_arm,
-                              self.constants.use_eta_el, False, 0, out)
+        A.coefficients_kernel(self.tables.tab, self.tables.grid, self.tables.smooth, a_deg, e_deg, qhat,
+                              self.constants.cg_arm, self.constants.use_eta_el, False, self.surface_mode, out)
         return float(out[A.CX]), float(out[A.CZ]), float(out[A.CM])
 
     def coefficient_derivatives(self, alpha: float, elevator: float, q: float, speed: float,
                                 mode: str = "gradient") -> dict[str, float]:
-        """Coefficients and their alpha/elevator partials (per rad) in derivative ``mode``."""
+        """Coefficients and their alpha/elevator partials (per rad) in derivative ``mode``.
+
+        The values follow the mode (multilinear for ``gradient``/``exact``, splines for
+        ``smooth``); ``*_alpha_eta`` are the mixed partials (smooth mode only, else 0).
+        """
         self.coefficients(alpha, elevator, q, speed)  # envelope check
         out = np.zeros(A.N_COEF)
         qhat = q * self.constants.chord / (2.0 * speed)
-        A.coefficients_kernel(self.tables.tab, self.tables.grid, math.degrees(alpha), math.degrees(elevator), qhat,
+        A.coefficients_kernel(self.tables.tab, self.tables.grid, self.tables.smooth, math.degrees(alpha),
+                              math.degrees(elevator), qhat,
                               self.constants.cg_arm, self.constants.use_eta_el, True,
                               A.DERIVATIVE_MODES[mode], out)
         names = ("CX", "CZ", "Cm", "CX_alpha", "CZ_alpha", "Cm_alpha", "CX_eta", "CZ_eta", "Cm_eta",
-                 "CX_alpha2", "CZ_alpha2", "Cm_alpha2", "CX_eta2", "CZ_eta2", "Cm_eta2", "CX_qhat", "CZ_qhat")
+                 "CX_alpha2", "CZ_alpha2", "Cm_alpha2", "CX_eta2", "CZ_eta2", "Cm_eta2", "CX_qhat", "CZ_qhat",
+                 "CX_alpha_eta", "CZ_alpha_eta", "Cm_alpha_eta")
         return {n: float(v) for n, v in zip(names, out)}
 
     def derivatives(self, x, u) -> np.ndarray:
@@ -257,7 +292,7 @@ class F16:
         dx = np.zeros(N_STATE)
         work = np.zeros(N_Q)
         status, bad = state_derivative(np.asarray(x, float), float(u[0]), float(u[1]), self.params,
-                                       self.tables, self.engine, work, dx)
+                                       self.tables, self.engine, self.surface_mode, work, dx)
         E.raise_for_status(status, bad)
         return dx
 

@@ -11,6 +11,9 @@ arrays handed to the kernels (all angles in degrees, as in the tables):
 * ``eta_el[j]`` on DH1 — elevator-effectiveness factor multiplying C_m,d;
 * ``ds[i, j]`` on ALPHA1 x DH3 — Sonneveldt's deep-stall increment (zero for Russell).
 
+The ``smooth`` array (beyond the thesis) holds interpolating cubic splines of the same tables
+as per-cell polynomials (:mod:`.smooth`).
+
 The ``gradient`` derivative mode (A-07, thesis 2.7.5) interpolates precomputed derivative
 tables built here with MATLAB ``gradient`` semantics: (f[i+1]-f[i-1])/(x[i+1]-x[i-1]) in the
 interior, one-sided first differences at the edges; second derivatives apply the operator
@@ -26,6 +29,8 @@ from importlib import resources
 from typing import NamedTuple
 
 import numpy as np
+
+from .smooth import smooth_coefficients
 
 DATA_FILE = "f16_tp1538.json"
 
@@ -56,10 +61,15 @@ VARIANTS = ("sonneveldt", "russell")
 
 
 class AeroTables(NamedTuple):
-    """Arrays of one aerodynamic data variant, as the compiled kernels take them."""
+    """Arrays of one aerodynamic data variant, as the compiled kernels take them.
+
+    ``smooth`` holds the per-cell bicubic coefficients of the interpolating cubic splines
+    (derivative mode / plant surface ``smooth``, beyond the thesis; layout in :mod:`.smooth`).
+    """
 
     tab: np.ndarray  # (N_TABLES, 20, 7)
     grid: np.ndarray  # (3, 20): ALPHA1, DH1, DH3 breakpoints [deg], NaN-padded
+    smooth: np.ndarray  # (smooth.N_SMOOTH, 19, 6, 4, 4)
 
     @property
     def alpha(self) -> np.ndarray:
@@ -135,12 +145,14 @@ def aero_tables(variant: str = "sonneveldt") -> AeroTables:
     son = d["variants"]["sonneveldt"]
     assert np.array_equal(alpha[: alpha2.size], alpha2)
     tab = np.zeros((N_TABLES, alpha.size, 7))
+    elevator_values, alpha_values = [], []
 
     def put2(k, values, ncol):
         tab[k, :, :ncol] = values
 
     for k, name in zip((CXD, CZD, CMD), ("CX", "CZ", "Cm")):
         v = np.array(tabs[name]["values"], float)
+        elevator_values.append(v)
         put2(k, v, 5)
         g_a = matlab_gradient(v, alpha, 0)
         g_e = matlab_gradient(v, dh1, 1)
@@ -164,6 +176,7 @@ def aero_tables(variant: str = "sonneveldt") -> AeroTables:
         src = son[name] if (name == "Cmq" and variant == "sonneveldt") else tabs[name]
         v = np.array(src["values"], float)
         grid = alpha2 if on_alpha2 else alpha
+        alpha_values.append((v, on_alpha2))
         g1 = matlab_gradient(v, grid)
         g2 = matlab_gradient(g1, grid)
         if on_alpha2:
@@ -175,7 +188,8 @@ def aero_tables(variant: str = "sonneveldt") -> AeroTables:
     grid[G_DH3, :7] = dh3
     tab.setflags(write=False)
     grid.setflags(write=False)
-    return AeroTables(tab, grid)
+    sc = smooth_coefficients(alpha, alpha2, dh1, dh3, elevator_values, ds, eta_el, alpha_values)
+    return AeroTables(tab, grid, sc)
 
 
 @lru_cache(maxsize=None)

@@ -56,23 +56,23 @@ RATE_IMPLICIT, RATE_NONE, RATE_DIFFERENCE = 0, 1, 2
 
 
 @njit
-def _rk4_plant(x, eta, dth, h, p, tabs, eng, work, k1, k2, k3, k4, tmp):
-    st, bad = AC.state_derivative(x, eta, dth, p, tabs, eng, work, k1)
+def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, k1, k2, k3, k4, tmp):
+    st, bad = AC.state_derivative(x, eta, dth, p, tabs, eng, surface, work, k1)
     if st != E.OK:
         return st, bad
     for i in range(x.shape[0]):
         tmp[i] = x[i] + 0.5 * h * k1[i]
-    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, work, k2)
+    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, k2)
     if st != E.OK:
         return st, bad
     for i in range(x.shape[0]):
         tmp[i] = x[i] + 0.5 * h * k2[i]
-    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, work, k3)
+    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, k3)
     if st != E.OK:
         return st, bad
     for i in range(x.shape[0]):
         tmp[i] = x[i] + h * k3[i]
-    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, work, k4)
+    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, k4)
     if st != E.OK:
         return st, bad
     for i in range(x.shape[0]):
@@ -81,8 +81,13 @@ def _rk4_plant(x, eta, dth, h, p, tabs, eng, work, k1, k2, k3, k4, tmp):
 
 
 @njit
-def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, method, rate_mode, log, status):
-    """Memory-block inversion loop; returns the index of the last valid log row."""
+def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, method, rate_mode,
+                       log, status):
+    """Memory-block inversion loop; returns the index of the last valid log row.
+
+    ``mode``: derivative mode (and value surface) of the on-board model; ``plant_mode``: the
+    surface the plant flies (0 multilinear, ``aerodynamics.SMOOTH``).
+    """
     n = nu.shape[0]
     x = x0.copy()
     q_ob, q_pl = np.zeros(AC.N_Q), np.zeros(AC.N_Q)
@@ -130,13 +135,13 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             else:
                 eta_k, ok = qdot_allocation(out, q_ob, p_ob)
         # plant quantities just before (u_{k-1}) and after (u_k) the input update at t_k
-        st, bad = AC.evaluate(x, eta_1, dth_1, 0.0, p_pl, tabs_pl, eng, False, 0, q_pl)
+        st, bad = AC.evaluate(x, eta_1, dth_1, 0.0, p_pl, tabs_pl, eng, False, plant_mode, q_pl)
         if st != E.OK:
             status[0], status[1], status[2] = st, bad, k * hs
             return k - 1
         row = log[k]
         row[J_ADOT_M], row[J_GDOT_M], row[J_NZ_M] = q_pl[AC.Q_ADOT], q_pl[AC.Q_GDOT], q_pl[AC.Q_NZ]
-        st, bad = AC.evaluate(x, eta_k, dth_k, 0.0, p_pl, tabs_pl, eng, False, 0, q_pl)
+        st, bad = AC.evaluate(x, eta_k, dth_k, 0.0, p_pl, tabs_pl, eng, False, plant_mode, q_pl)
         if st != E.OK:
             status[0], status[1], status[2] = st, bad, k * hs
             return k - 1
@@ -145,7 +150,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
         row[J_GAMMA], row[J_NZ], row[J_DE], row[J_DTH] = q_pl[AC.Q_GAMMA], q_pl[AC.Q_NZ], eta_k, dth_k
         row[J_QDOT], row[J_VDOT] = q_pl[AC.Q_QDOT], q_pl[AC.Q_VDOT]
         row[J_FLAG] = 0.0 if ok else 1.0
-        st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, work, k1, k2, k3, k4, tmp)
+        st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, work, k1, k2, k3, k4, tmp)
         if st != E.OK:
             status[0], status[1], status[2] = st, bad, (k + 1) * hs
             return k
@@ -180,7 +185,10 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     """Run the chapter-3 inversion test of ``loop_id`` with prescribed pseudo-control ``nu``.
 
     Signals: ``t, nu, achieved, error (= nu - achieved), V, alpha, q, theta, h, gamma, nz,
-    de, dth, inversion_flag``.  ``method``: ``allocation`` | ``analytical`` (q-dot loops only).
+    de, dth, inversion_flag``.  ``method``: ``allocation`` | ``analytical`` (q-dot loops only,
+    multilinear on-board tables).  ``derivative_mode``: ``gradient`` | ``exact`` | ``smooth``
+    (on-board model on the spline surface).  ``plant``: the flown aircraft, e.g.
+    ``F16(surface="smooth")``; the "true" derivative is that of the plant's own surface.
     """
     if loop_id not in SUPPORTED:
         loop(loop_id)
@@ -190,6 +198,9 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
         raise UsageError(f"unknown inversion method {method!r}; valid: {', '.join(C.INVERSION_METHODS)}")
     if method == "analytical" and loop_id == "V1":
         raise UsageError("the analytical inversion exists for the elevator (q-dot) path only")
+    if method == "analytical" and derivative_mode == "smooth":
+        raise UsageError("the analytical q-dot inversion solves the multilinear tables; use method='allocation' "
+                         "with derivative_mode='smooth'")
     if derivative_mode not in A.DERIVATIVE_MODES:
         raise UsageError(f"unknown derivative mode {derivative_mode!r}; valid: {', '.join(A.DERIVATIVE_MODES)}")
     if elevator_rate not in RATE_MODES:
@@ -205,7 +216,7 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     status = np.zeros(3)
     last = run_inversion_test(C.CODE[loop_id], tp.state, tp.controls, np.asarray(nu(t), float), sample_time,
                               plant.params, plant.tables, onboard.params, onboard.tables, plant.engine,
-                              A.DERIVATIVE_MODES[derivative_mode], C.INVERSION_METHODS[method],
+                              A.DERIVATIVE_MODES[derivative_mode], plant.surface_mode, C.INVERSION_METHODS[method],
                               RATE_MODES[elevator_rate], log, status)
     rows = log[: last + 1]
     names = {"t": J_T, "nu": J_NU, "V": J_V, "alpha": J_ALPHA, "q": J_Q, "theta": J_THETA, "h": J_H,
@@ -214,7 +225,7 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     sig["achieved"] = _achieved(loop_id, rows, sample_time)
     sig["error"] = sig["nu"] - sig["achieved"]
     meta = {"loop": loop_id, "sample_time": sample_time, "method": method, "derivative_mode": derivative_mode,
-            "elevator_rate": elevator_rate, "lift_damping": lift_damping, "trim": tp}
+            "elevator_rate": elevator_rate, "lift_damping": lift_damping, "plant_surface": plant.surface, "trim": tp}
     if int(status[0]) != E.OK:
         return SimulationResult(sig, STOPPED, f"stopped at t = {status[2]:.4f} s: " + E.describe(int(status[0]), status[1]),
                                 float(status[2]), meta)

@@ -40,9 +40,13 @@ def _clamp(u, p):
 
 
 @njit
-def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, inv_method,
-                           hold, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
-    """dX/dt of the whole closed loop.  Returns ``(status, value, eta_cmd, dth_cmd, ok)``."""
+def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode,
+                           inv_method, hold, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
+    """dX/dt of the whole closed loop.  Returns ``(status, value, eta_cmd, dth_cmd, ok)``.
+
+    ``mode``: derivative mode (and value surface) of the on-board model; ``plant_mode``: the
+    value surface the plant flies (0 multilinear, ``aerodynamics.SMOOTH``).
+    """
     eta = _clamp(xs[I_ETA], act_e)
     dth = _clamp(xs[I_DTH], act_t)
     eta_rate = effective_rate(eta, xs[I_ETA_RATE], act_e)
@@ -60,7 +64,7 @@ def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, t
     dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd, act_e)
     dx[I_DTH], dx[I_DTH_RATE] = actuator_derivative(dth, xs[I_DTH_RATE], dth_cmd, act_t)
     # (5) plant ("truth")
-    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, p_pl, tabs_pl, eng, False, 0, qv_pl)
+    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, p_pl, tabs_pl, eng, False, plant_mode, qv_pl)
     if st != E.OK:
         return st, bad, eta_cmd, dth_cmd, ok
     dx[AC.IV] = qv_pl[AC.Q_VDOT]
@@ -93,8 +97,8 @@ def _log_row(row, t, xs, qv_pl, eta_cmd, dth_cmd, act_e, act_t, ok, slog):
 
 
 @njit
-def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, inv_method,
-                    hold, log, status):
+def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode,
+                    inv_method, hold, log, status):
     """Integrate ``n_steps`` RK4 steps; ``cmds[k, stage, slot]`` holds the external commands at
     t_k, t_k + dt/2 and t_k + dt.  Returns the number of completed steps (the run stops at
     the first envelope violation or non-finite value, with the reason in ``status``).
@@ -112,7 +116,7 @@ def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob
     for k in range(n_steps + 1):
         t = k * dt
         st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(
-            xs, cmds[k, 0], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, inv_method, hold,
+            xs, cmds[k, 0], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
             eta_prev, qv_ob, qv_pl, y, slog, k1)
         if st != E.OK:
             status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t
@@ -126,19 +130,19 @@ def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob
         for i in range(nx):
             tmp[i] = xs[i] + 0.5 * dt * k1[i]
         st, bad, eta_prev, _, _ = closed_loop_derivative(
-            tmp, cmds[k, 1], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, inv_method, hold,
+            tmp, cmds[k, 1], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
             eta_prev, qv_ob, qv_pl, y, dummy, k2)
         if st == E.OK:
             for i in range(nx):
                 tmp[i] = xs[i] + 0.5 * dt * k2[i]
             st, bad, eta_prev, _, _ = closed_loop_derivative(
-                tmp, cmds[k, 1], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, inv_method, hold,
+                tmp, cmds[k, 1], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
                 eta_prev, qv_ob, qv_pl, y, dummy, k3)
         if st == E.OK:
             for i in range(nx):
                 tmp[i] = xs[i] + dt * k3[i]
             st, bad, eta_prev, _, _ = closed_loop_derivative(
-                tmp, cmds[k, 2], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, inv_method, hold,
+                tmp, cmds[k, 2], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
                 eta_prev, qv_ob, qv_pl, y, dummy, k4)
         if st != E.OK:
             status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t + dt

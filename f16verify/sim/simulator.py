@@ -89,6 +89,7 @@ class SimulationSetup:
     nz1_thesis_denominator: bool
     settings: dict[str, LoopSettings] = field(default_factory=dict)
     lift_damping: bool = False
+    plant_surface: str = "multilinear"
 
 
 def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None = None, *, duration: float,
@@ -106,8 +107,13 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     ``loops``: the elevator loop id (its cascade is added) and/or ``"V1"``.  ``commands``: a
     signal per externally commanded loop id (missing ones hold the trim value).  ``dt`` is
     the output sample time (0.02 s, §5); ``substeps`` > 1 integrates with dt/substeps and
-    decimates the output (A-10).  ``derivative_mode``: ``gradient`` | ``exact`` (A-07);
-    ``inversion``: ``allocation`` (3.35) | ``analytical`` (q-dot inversion solved exactly).
+    decimates the output (A-10).  ``derivative_mode``: ``gradient`` | ``exact`` (A-07) |
+    ``smooth`` (beyond the thesis: the whole on-board model on the interpolating cubic-spline
+    surface, values and first/second partials, :mod:`f16verify.plant.smooth`);
+    ``inversion``: ``allocation`` (3.35) | ``analytical`` (q-dot inversion solved exactly on the
+    multilinear tables; not with ``smooth``).  ``plant``: the flown aircraft, e.g.
+    ``F16(surface="smooth")`` to fly the spline surface (default ``F16()``, multilinear);
+    ``onboard`` defaults to the plant's variant and constants.
     ``lift_damping`` (beyond the thesis): the on-board model keeps the lift's pitch-rate
     damping L_q q' that the thesis neglects (R-10).
     """
@@ -116,6 +122,9 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
         raise UsageError(f"unknown derivative mode {derivative_mode!r}; valid: {', '.join(A.DERIVATIVE_MODES)}")
     if inversion not in C.INVERSION_METHODS:
         raise UsageError(f"unknown inversion method {inversion!r}; valid: {', '.join(C.INVERSION_METHODS)}")
+    if inversion == "analytical" and derivative_mode == "smooth":
+        raise UsageError("the analytical q-dot inversion solves the multilinear tables; "
+                         "use inversion='allocation' with derivative_mode='smooth'")
     if rd2_integrator_on not in RD2_INTEGRATOR:
         raise UsageError(f"rd2_integrator_on must be one of {', '.join(RD2_INTEGRATOR)}")
     if dt <= 0 or duration <= 0 or substeps < 1:
@@ -197,7 +206,7 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     status = np.zeros(4)
     last = K.run_closed_loop(x0, n, h, cmds, lp, elevator.as_array(), throttle.as_array(), plant.params,
                              plant.tables, onboard.params, onboard.tables, plant.engine,
-                             mode, C.INVERSION_METHODS[inversion], hold, log, status)
+                             mode, plant.surface_mode, C.INVERSION_METHODS[inversion], hold, log, status)
     rows = log[: last + 1: substeps]
     sig = {name: rows[:, col].copy() for name, col in _GLOBAL_FIELDS}
     for lid, s in slots.items():
@@ -205,7 +214,8 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
             sig[f"{lid}.{name}"] = rows[:, K.L_SLOTS + s * N_SLOT_LOG + k].copy()
     code = int(status[K.S_CODE])
     setup = SimulationSetup(chain, velocity, duration, dt, substeps, speed, altitude, gamma, derivative_mode,
-                            inversion, rd2_integrator_on, nz1_thesis_denominator, settings, lift_damping)
+                            inversion, rd2_integrator_on, nz1_thesis_denominator, settings, lift_damping,
+                            plant.surface)
     meta = {"setup": setup, "trim": tp, "trim_values": trim_values, "loops": list(slots),
             "inversion_flags": int(status[K.S_ALLOC_FLAGS])}
     if code != E.OK:
