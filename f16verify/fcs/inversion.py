@@ -65,7 +65,10 @@ def loop_law(code, nu, q, p, eta_ddot, nz1_thesis_denominator):
         nu = g / v * (nu - q[AC.Q_GDDOT] * (2.0 * q[AC.Q_VDOT] / g - math.sin(gam))
                       + q[AC.Q_GDOT] ** 2 * math.cos(gam))
     # GAMMA3 (re-derived law of Sec. 5.4.9, R-12): alpha'' demand, then q' = alpha'' + gamma''
-    return (m * v * nu - gamma3_terms(q, p, eta_ddot)) / q[AC.Q_KALPHA] + q[AC.Q_GDDOT]
+    # the on-board option elevator_acceleration_lift off drops L_eta eta'': inverting it would cancel
+    # the non-minimum-phase zero of gamma/eta (beyond the thesis, see AircraftConstants)
+    acc = p[AC.P_ETA_ACC_LIFT] > 0.5
+    return (m * v * nu - gamma3_terms(q, p, eta_ddot, acc)) / q[AC.Q_KALPHA] + q[AC.Q_GDDOT]
 
 
 @njit

@@ -31,18 +31,22 @@ def measured_outputs(code, q, y):
 
 
 @njit
-def gamma3_terms(q, p, eta_ddot):
+def gamma3_terms(q, p, eta_ddot, with_acc_lift=True):
     """The part of m V gamma''' that does not multiply alpha'' (3.67)-(3.69), V'' neglected.
 
     m V gamma''' = K_alpha alpha'' + terms, with
     terms = (L_aa - T sin a) a'^2 + L_VV V'^2 + L_ee e'^2 + L_e e'' + m g cos(g) g'^2
             + m g sin(g) g'' + (2 V'/V) SFz' - (2 V'^2/V^2) SFz
+    ``with_acc_lift`` False drops the L_e e'' term (the gamma3/nz2 *laws* with the on-board
+    option ``elevator_acceleration_lift`` off; nu_hat always keeps it, see
+    :func:`achieved_pseudo_control`).
     """
     m, g = p[AC.P_MASS], p[AC.P_G]
     v, vdot, adot, gdot, gddot = q[AC.Q_V], q[AC.Q_VDOT], q[AC.Q_ADOT], q[AC.Q_GDOT], q[AC.Q_GDDOT]
     gam, alpha = q[AC.Q_GAMMA], q[AC.Q_ALPHA]
+    acc_lift = q[AC.Q_LETA] * eta_ddot if with_acc_lift else 0.0
     return ((q[AC.Q_LAA] - q[AC.Q_T] * math.sin(alpha)) * adot * adot + q[AC.Q_LVV] * vdot * vdot
-            + q[AC.Q_LEE] * q[AC.Q_ETADOT] ** 2 + q[AC.Q_LETA] * eta_ddot
+            + q[AC.Q_LEE] * q[AC.Q_ETADOT] ** 2 + acc_lift
             + m * g * math.cos(gam) * gdot * gdot + m * g * math.sin(gam) * gddot
             + 2.0 * vdot / v * q[AC.Q_SFZDOT] - 2.0 * vdot * vdot / (v * v) * q[AC.Q_SFZ])
 
@@ -65,7 +69,14 @@ def nz_second_derivative(q, p, gamma_3dot):
 
 @njit
 def achieved_pseudo_control(code, q, p, eta_ddot):
-    """nu_hat: the loop's y^(r) from the on-board model with actual actuator states (Sec. 5.5)."""
+    """nu_hat: the loop's y^(r) from the on-board model with actual actuator states (Sec. 5.5).
+
+    For gamma3/nz2 the elevator-acceleration lift L_eta eta'' (eta'' from the actuator state
+    equation) is always part of nu_hat, also when the law neglects it (on-board option
+    ``elevator_acceleration_lift`` off): nu_hat estimates the achieved derivative with every
+    measured actuator quantity (4.18), and PCH then keeps the uninverted direct-lift effect out
+    of the error dynamics.
+    """
     if code == C.Q1 or code == C.THETA2:
         return q[AC.Q_QDOT]
     if code == C.V1:

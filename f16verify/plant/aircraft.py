@@ -26,8 +26,8 @@ IV, IALPHA, IQ, ITHETA, IX, IH = range(6)
 N_STATE = 6
 
 # parameter vector layout handed to the kernels
-P_MASS, P_S, P_CBAR, P_IYY, P_CG_ARM, P_ZTP, P_G, P_ETA_EL, P_LIFT_DAMPING = range(9)
-N_PARAM = 9
+P_MASS, P_S, P_CBAR, P_IYY, P_CG_ARM, P_ZTP, P_G, P_ETA_EL, P_LIFT_DAMPING, P_ETA_ACC_LIFT = range(10)
+N_PARAM = 10
 
 # quantity vector written by ``evaluate`` (the "sensor block" of Fig. 35)
 (Q_V, Q_ALPHA, Q_Q, Q_THETA, Q_H, Q_GAMMA, Q_RHO, Q_SOS, Q_MACH, Q_QBAR, Q_QHAT,
@@ -58,6 +58,12 @@ class AircraftConstants:
     # on-board model option (beyond the thesis): keep the lift's pitch-rate damping
     # L_q q' in the derivative chain (3.53)-(3.54) instead of neglecting it (R-10)
     lift_damping: bool = False
+    # on-board option of the gamma RD-3 / n_z RD-2 laws: keep the elevator-acceleration lift
+    # L_eta eta'' of (3.69) in the law (thesis, default) or neglect it there (beyond the thesis;
+    # nu_hat keeps it).  Inverting it cancels the non-minimum-phase zero of gamma/eta (direct
+    # tail lift, about +9.4 rad/s at A-08): the elevator then diverges whatever the quality of
+    # the table derivatives.
+    elevator_acceleration_lift: bool = True
 
     @property
     def cg_arm(self) -> float:
@@ -69,6 +75,7 @@ class AircraftConstants:
         p[P_MASS], p[P_S], p[P_CBAR], p[P_IYY] = self.mass, self.wing_area, self.chord, self.iyy
         p[P_CG_ARM], p[P_ZTP], p[P_G], p[P_ETA_EL] = self.cg_arm, self.z_tp, self.g, float(self.use_eta_el)
         p[P_LIFT_DAMPING] = float(self.lift_damping)
+        p[P_ETA_ACC_LIFT] = float(self.elevator_acceleration_lift)
         return p
 
 

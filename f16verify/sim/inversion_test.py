@@ -181,7 +181,8 @@ def _achieved(loop_id: str, rows: np.ndarray, hs: float) -> np.ndarray:
 def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: float,
                    method: str = "allocation", derivative_mode: str = "gradient", speed: float = 150.0,
                    altitude: float = 5000.0, elevator_rate: str = "implicit", plant: F16 | None = None,
-                   onboard: F16 | None = None, lift_damping: bool = False) -> SimulationResult:
+                   onboard: F16 | None = None, lift_damping: bool = False,
+                   elevator_acceleration_lift: bool = True) -> SimulationResult:
     """Run the chapter-3 inversion test of ``loop_id`` with prescribed pseudo-control ``nu``.
 
     Signals: ``t, nu, achieved, error (= nu - achieved), V, alpha, q, theta, h, gamma, nz,
@@ -209,6 +210,8 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     onboard = onboard or plant
     if lift_damping:
         onboard = onboard.with_constants(lift_damping=True)
+    if not elevator_acceleration_lift:
+        onboard = onboard.with_constants(elevator_acceleration_lift=False)
     tp = trim(plant, speed, altitude)
     n = int(round(duration / sample_time)) + 1
     t = np.arange(n) * sample_time

@@ -101,7 +101,8 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
              commands_relative: bool | Mapping[str, bool] = True,
              plant: F16 | None = None, onboard: F16 | None = None,
              elevator: Actuator = ELEVATOR, throttle: Actuator = THROTTLE,
-             trim_point: TrimPoint | None = None, lift_damping: bool = False) -> SimulationResult:
+             trim_point: TrimPoint | None = None, lift_damping: bool = False,
+             elevator_acceleration_lift: bool = True) -> SimulationResult:
     """Fly the closed loop from a wings-level trim (A-08: 150 m/s, 5000 m) and record every signal.
 
     ``loops``: the elevator loop id (its cascade is added) and/or ``"V1"``.  ``commands``: a
@@ -138,6 +139,8 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     onboard = onboard or plant
     if lift_damping:
         onboard = onboard.with_constants(lift_damping=True)
+    if not elevator_acceleration_lift:
+        onboard = onboard.with_constants(elevator_acceleration_lift=False)
     tp = trim_point or trim(plant, speed, altitude, gamma)
 
     # --- loop parameter rows -------------------------------------------------------------
