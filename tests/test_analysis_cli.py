@@ -52,8 +52,9 @@ def test_json_all_is_a_list(app):
     assert code == 0
     res = json.loads(out)
     assert [r["loop"] for r in res][:3] == ["q1", "V1", "theta1"] and len(res) == 11
-    gamma3 = next(r for r in res if r["loop"] == "gamma3")
-    assert gamma3["situations"] == [] and "no published gains" in gamma3["note"]
+    gamma3 = next(r for r in res if r["loop"] == "gamma3")  # designed gains (designed_gains.json), no table
+    assert gamma3["gains"] == {"Kp1": 4.0, "Ki1": 1.0, "Kp2": 5.0, "Ki2": 0.5, "Kp3": 3.0}
+    assert gamma3["situations"] and all(s["published"] is None for s in gamma3["situations"])
 
 
 @pytest.mark.parametrize("args, words", [
@@ -61,7 +62,6 @@ def test_json_all_is_a_list(app):
     (["--loop", "q1", "--boundary", "ellipse:2"], ["malformed boundary", "hyperbola:SIGMA,ZETA"]),
     (["--loop", "q1", "--params", "Kp"], ["malformed params", "Kp, Ki"]),
     (["--loop", "q1", "--gains", "Kp5"], ["malformed --gains"]),
-    (["--loop", "gamma3"], ["no published gains", "--gains", "--rm"]),
     (["--loop", "q1", "--plot", "x.pdf"], [".svg or .png"]),
 ])
 def test_usage_errors_exit_2_with_one_line(app, args, words):

@@ -84,11 +84,10 @@ def test_rd3_model_equals_443_444(situation):
         assert len(poles) == 5  # (4.44): quintic s^3 (s^2/w0^2 + ...)/a0 + ...
 
 
-def test_rd3_without_gains_is_a_usage_error():
-    from f16verify.errors import UsageError
-
-    with pytest.raises(UsageError, match="no published gains"):
-        build_model("gamma3", "no_pch")
+def test_rd3_without_supplied_gains_uses_the_designed_ones():
+    m = build_model("gamma3", "no_pch")  # designed_gains.json (the thesis publishes none)
+    assert m.gain_dict == {"Kp1": 4.0, "Ki1": 1.0, "Kp2": 5.0, "Ki2": 0.5, "Kp3": 3.0}
+    assert m.rm_coefficients == (2.0, 4.0, 3.0)
 
 
 def test_error_controller_gain_placement():

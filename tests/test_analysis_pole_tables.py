@@ -85,9 +85,10 @@ def test_custom_gains_are_not_compared():
     assert all(r["published"] is None and r["agrees"] is None for r in res["situations"])
 
 
-def test_loops_without_gains_need_them():
-    with pytest.raises(UsageError, match="no published gains"):
-        analyse_loop("nz2")
+def test_loops_without_published_gains():
+    designed = analyse_loop("nz2", region=False)  # designed_gains.json: never compared with a table
+    assert designed["gains"] == {"Kp1": 3.0, "Kp2": 2.5, "Ki": 0.5}
+    assert all(r["published"] is None for r in designed["situations"])
     res = analyse_loop("nz2", gains={"Kp1": 5.0, "Kp2": 5.0, "Ki": 1.0}, rm_coefficients=(4.0, 4.0), region=False)
     assert [r["name"] for r in res["situations"]] == ["no_pch", "no_pch", "pch", "pch"]
     assert all(r["published"] is None for r in res["situations"])

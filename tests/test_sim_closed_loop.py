@@ -113,7 +113,5 @@ def test_bad_arguments():
         simulate(["alpha9"], duration=1)
     with pytest.raises(UsageError, match="one elevator loop"):
         simulate(["alpha2", "theta2"], duration=1)
-    with pytest.raises(UsageError, match="no published gains"):
-        simulate(["gamma3"], duration=1)
     with pytest.raises(UsageError, match="command for"):
         simulate(["q1"], {"alpha2": S.Constant(0.0)}, duration=1)

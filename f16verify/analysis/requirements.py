@@ -17,7 +17,7 @@ from .linear_models import zeros_poles
 from .pole_tables import as_complex, compare, fmt_list
 from .variants import loop_variants
 
-PUBLISHED = tuple(s.id for s in all_loops() if s.gains is not None)
+PUBLISHED = tuple(s.id for s in all_loops() if s.has_published_gains)  # not the designed gamma3/nz2
 RD1 = tuple(i for i in PUBLISHED if _loop(i).relative_degree == 1)
 RD2 = tuple(i for i in PUBLISHED if _loop(i).relative_degree == 2)
 

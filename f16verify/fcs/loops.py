@@ -1,8 +1,12 @@
-"""The loop registry: one place for loop structure and published parameters (Tables 3-11).
+"""The loop registry: one place for loop structure and parameters (Tables 3-11 and designed ones).
 
 Both the flight control system (simulation) and the linear analysis read loop ids,
 relative degrees, cascades, reference models and gains from here (spec Sec. 5.1-5.2, 7).
-The published numbers come verbatim from ``data/thesis_tables.json``.
+The published numbers come verbatim from ``data/thesis_tables.json``.  The two loops the
+thesis abandoned without gains (gamma3, nz2, §4.2.10/§4.2.12) take theirs from
+``data/designed_gains.json`` ("designed, not from the thesis": reference model, gains, the
+Γ-region they were designed for, margins, justification); ``LoopSpec.gains_source`` says which.
+Published entries always win: a designed entry for a loop with published gains is an error.
 """
 from __future__ import annotations
 
@@ -20,6 +24,7 @@ LOOP_IDS = ("q1", "V1", "theta1", "theta2", "alpha1", "alpha2", "gamma1", "gamma
 # what a loop's inversion hands on (Sec. 5.2): a q command to q1, an alpha command to alpha2,
 # a q-dot demand to the shared q-dot inversion (3.40), or a throttle command.
 PRODUCES_Q, PRODUCES_ALPHA, PRODUCES_QDOT, PRODUCES_THROTTLE = "q_cmd", "alpha_cmd", "qdot_cmd", "throttle_cmd"
+GAINS_PUBLISHED, GAINS_DESIGNED = "published", "designed"
 
 
 @dataclass(frozen=True)
@@ -58,10 +63,16 @@ class LoopSpec:
     reference_model: ReferenceModel | None
     gains: Mapping[str, float] | None
     published: Mapping = field(default_factory=dict)  # raw entry of thesis_tables.json
+    gains_source: str | None = None  # "published" (Tables 3-11) | "designed" (designed_gains.json) | None
+    design: Mapping = field(default_factory=dict)  # raw entry of designed_gains.json (designed loops)
 
     @property
     def has_published_gains(self) -> bool:
-        return self.gains is not None
+        return self.gains_source == GAINS_PUBLISHED
+
+    @property
+    def has_designed_gains(self) -> bool:
+        return self.gains_source == GAINS_DESIGNED
 
 
 _STRUCTURE = {
@@ -86,6 +97,12 @@ def thesis_tables() -> dict:
     return json.loads(resources.files("f16verify").joinpath("data", "thesis_tables.json").read_text())
 
 
+@lru_cache(maxsize=None)
+def designed_gains() -> dict:
+    """The designed parameters of the loops without published ones (``data/designed_gains.json``)."""
+    return json.loads(resources.files("f16verify").joinpath("data", "designed_gains.json").read_text())
+
+
 def _reference_model(entry: dict) -> ReferenceModel | None:
     rm = entry.get("reference_model")
     if rm is None:
@@ -95,20 +112,37 @@ def _reference_model(entry: dict) -> ReferenceModel | None:
     return ReferenceModel((float(rm["a0_rad2_per_s2"]), float(rm["a1_rad_per_s"])))
 
 
+def _designed_reference_model(entry: dict, rd: int) -> ReferenceModel:
+    rm = entry["reference_model"]
+    if int(rm["order"]) != rd:
+        raise ValueError(f"designed_gains.json: reference model of order {rm['order']} for a loop of RD-{rd}")
+    return ReferenceModel(tuple(float(rm[f"a{i}"]) for i in range(rd)))
+
+
 @lru_cache(maxsize=None)
 def _registry() -> Mapping[str, LoopSpec]:
     raw = thesis_tables()["loops"]
+    designed = designed_gains()["loops"]
     loops = {}
     for lid in LOOP_IDS:
         output, quantity, rd, produces, inner, actuator = _STRUCTURE[lid]
         entry = raw[lid]
         gains = entry.get("gains")
+        rm = _reference_model(entry)
+        source = GAINS_PUBLISHED if gains else None
+        design = designed.get(lid)
+        if design is not None:
+            if gains or rm is not None:
+                raise ValueError(f"designed_gains.json: {lid} has published parameters (Table {entry.get('table')}); "
+                                 "published gains are never overridden")
+            gains, rm, source = design["gains"], _designed_reference_model(design, rd), GAINS_DESIGNED
         loops[lid] = LoopSpec(
             id=lid, output=output, quantity=quantity, relative_degree=rd, produces=produces, inner=inner,
             actuator=actuator, thesis_section=entry["section"], table=entry.get("table"),
-            reference_model=_reference_model(entry),
+            reference_model=rm,
             gains=MappingProxyType({k: float(v) for k, v in gains.items()}) if gains else None,
-            published=MappingProxyType(entry),
+            published=MappingProxyType(entry), gains_source=source,
+            design=MappingProxyType(design or {}),
         )
     return MappingProxyType(loops)
 
