@@ -21,7 +21,8 @@ from ..sim import signals as S
 from .units import factor
 
 KINDS = ("analysis", "actuator", "inversion", "simulation")
-COMMON_SETUP = {"duration": float, "speed": float, "altitude": float, "derivative_mode": str, "lift_damping": bool}
+COMMON_SETUP = {"duration": float, "speed": float, "altitude": float, "derivative_mode": str, "lift_damping": bool,
+                "plant_surface": str, "elevator_acceleration_lift": bool}
 SETUP_KEYS = {
     "simulation": {**COMMON_SETUP, "loops": list, "dt": float, "substeps": int, "gamma_deg": float, "pch": bool,
                    "inversion": str, "rd2_integrator_on": str, "nz1_thesis_denominator": bool, "commands": dict,

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import F16VerifyError
 from ..plant.actuators import ELEVATOR, THROTTLE, step_response
+from ..plant.aircraft import F16
 from ..report.aggregate import case_verdict
 from ..sim.inversion_test import inversion_test
 from ..sim.result import COMPLETED, SimulationResult
@@ -25,6 +26,11 @@ from .checks import FAIL, Check, judge
 from .metrics import RunContext, compute
 from .procedures import PROCEDURES, ProcedureResult
 from .units import UNITS
+
+
+def _plant(setup: dict) -> F16:
+    """The flown aircraft: ``plant_surface`` = "multilinear" (default) | "smooth" (beyond the thesis)."""
+    return F16(surface=setup.get("plant_surface", "multilinear"))
 
 
 def _simulate(setup: dict) -> SimulationResult:
@@ -37,7 +43,8 @@ def _simulate(setup: dict) -> SimulationResult:
         rd2_integrator_on=setup.get("rd2_integrator_on", "de"),
         nz1_thesis_denominator=setup.get("nz1_thesis_denominator", False), gains=setup.get("gains"),
         lift_damping=setup.get("lift_damping", False),
-        commands_relative={k: v[1] for k, v in cmds.items()})
+        commands_relative={k: v[1] for k, v in cmds.items()}, plant=_plant(setup),
+        elevator_acceleration_lift=setup.get("elevator_acceleration_lift", True))
 
 
 def _inversion(setup: dict) -> SimulationResult:
@@ -46,7 +53,8 @@ def _inversion(setup: dict) -> SimulationResult:
                           derivative_mode=setup.get("derivative_mode", "gradient"),
                           speed=setup.get("speed", 150.0), altitude=setup.get("altitude", 5000.0),
                           elevator_rate=setup.get("elevator_rate", "implicit"),
-                          lift_damping=setup.get("lift_damping", False))
+                          lift_damping=setup.get("lift_damping", False), plant=_plant(setup),
+                          elevator_acceleration_lift=setup.get("elevator_acceleration_lift", True))
 
 
 def _actuator(setup: dict) -> SimulationResult:
