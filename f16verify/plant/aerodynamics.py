@@ -242,3 +242,15 @@ def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_de
     out[CX_AE] = x_ae * _D2
     out[CZ_AE] = z_ae * _D2
     out[CM_AE] = cm_ae * _D2
+
+
+@njit
+def coefficient_grid(tab, grid, sc, alphas_deg, etas_deg, qhat, cg_arm, use_eta_el, mode, out):
+    """:func:`coefficients_kernel` with derivatives on a grid: ``out[i, j]`` at (alphas_deg[i], etas_deg[j]).
+
+    For model-fidelity studies (smooth vs multilinear surfaces); arguments inside the envelope.
+    """
+    for i in range(alphas_deg.shape[0]):
+        for j in range(etas_deg.shape[0]):
+            coefficients_kernel(tab, grid, sc, alphas_deg[i], etas_deg[j], qhat, cg_arm, use_eta_el, True, mode,
+                                out[i, j])

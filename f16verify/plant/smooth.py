@@ -143,3 +143,42 @@ def poly1_eta(sc, k, j, y):
     """Cubic eta-only table ``k`` in cell j at y = e - e_j: ``(f, f_e, f_ee)`` (per deg)."""
     c0, c1, c2, c3 = sc[k, 0, j, 0, 0], sc[k, 0, j, 0, 1], sc[k, 0, j, 0, 2], sc[k, 0, j, 0, 3]
     return (c0 + y * (c1 + y * (c2 + y * c3)), c1 + y * (2.0 * c2 + 3.0 * y * c3), 2.0 * c2 + 6.0 * y * c3)
+
+
+def node_errors(tables, raw: dict, variant: str = "sonneveldt") -> dict[str, float]:
+    """Largest |spline - table entry| at each table's own breakpoints (should be round-off).
+
+    ``tables``: :class:`~f16verify.plant.tables.AeroTables`; ``raw``: the data file dict.
+    The held LEF tables are also checked above 45 deg (ALPHA1 nodes, constant value).
+    """
+    sc = tables.smooth
+    bp = raw["breakpoints"]
+    a1, a2 = np.array(bp["ALPHA1"]), np.array(bp["ALPHA2"])
+    dh1, dh3 = np.array(bp["DH1"]), np.array(bp["DH3"])
+    tabs, son = raw["aero_beta0"], raw["variants"]["sonneveldt"]
+
+    def at2(k, x, y, i, j):
+        ii, jj = min(i, x.size - 2), min(j, y.size - 2)
+        return poly2(sc, k, ii, x[i] - x[ii], jj, y[j] - y[jj])[0]
+
+    out = {}
+    for k, name in ((S_CXD, "CX"), (S_CZD, "CZ"), (S_CMD, "Cm")):
+        v = np.array(tabs[name]["values"], float)
+        out[name] = max(abs(at2(k, a1, dh1, i, j) - v[i, j]) for i in range(a1.size) for j in range(dh1.size))
+    ds = np.array(son["delta_Cm_ds"]["values"], float) if variant == "sonneveldt" else np.zeros((a1.size, dh3.size))
+    out["delta_Cm_ds"] = max(abs(at2(S_DS, a1, dh3, i, j) - ds[i, j]) for i in range(a1.size) for j in range(dh3.size))
+    el = np.array(tabs["eta_el"]["values"], float)
+    out["eta_el"] = max(abs(poly1_eta(sc, S_ETA_EL, min(j, dh1.size - 2), dh1[j] - dh1[min(j, dh1.size - 2)])[0] - el[j])
+                        for j in range(dh1.size))
+    from .tables import _ALPHA_TABLES
+
+    for n, (name, on_alpha2) in enumerate(_ALPHA_TABLES):
+        src = son[name] if (name == "Cmq" and variant == "sonneveldt") else tabs[name]
+        v = np.array(src["values"], float)
+        err = 0.0
+        for i in range(a1.size):
+            ii = min(i, a1.size - 2)
+            want = v[min(i, v.size - 1)]  # held at the 45-deg value above 45 deg (ALPHA2 tables)
+            err = max(err, abs(poly1_alpha(sc, S_ALPHA0 + n, ii, a1[i] - a1[ii])[0] - want))
+        out[name] = err
+    return out

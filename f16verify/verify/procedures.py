@@ -266,3 +266,224 @@ def actuator_poles(case) -> ProcedureResult:
                                                                                      "poles [1/s]"],
                                     "rows": [["elevator", ELEVATOR.w0, ELEVATOR.zeta, _fmt_roots([[p, 0] for p in e])],
                                              ["engine", THROTTLE.w0, THROTTLE.zeta, _fmt_roots([[p, 0] for p in t])]]}])
+
+
+# ----------------------------------------------------------------------------- beyond the thesis
+def _coefficient_grid(ac: F16, alphas: np.ndarray, etas: np.ndarray, mode: int, qhat: float) -> np.ndarray:
+    from ..plant import aerodynamics as A
+
+    out = np.zeros((alphas.size, etas.size, A.N_COEF))
+    tb, c = ac.tables, ac.constants
+    A.coefficient_grid(tb.tab, tb.grid, tb.smooth, alphas, etas, qhat, c.cg_arm, c.use_eta_el, mode, out)
+    return out
+
+
+@procedure
+def smooth_fidelity(case) -> ProcedureResult:
+    """The spline surface of :mod:`f16verify.plant.smooth` against the multilinear tables (REQ-NDI-11).
+
+    Table entries reproduced at every breakpoint; analytic first/second partials equal finite
+    differences of the spline itself; C2 continuity across breakpoints (except the LEF hold
+    at 45 deg, a slope kink of the model itself); max |dC|, |d(dC/dalpha)|, |d(dC/deta)| against
+    the multilinear values, their exact slopes and the thesis' gradient tables, over the
+    envelope, over alpha -10...30 deg and over the region the closed-loop cases fly
+    (alpha -5...15, |eta| <= 10 deg).
+    """
+    from ..plant import aerodynamics as A
+    from ..plant.smooth import node_errors
+    from ..plant.tables import raw_data
+
+    ac = F16()
+    nodes = node_errors(ac.tables, raw_data(), ac.variant)
+    alphas = np.round(np.arange(-20.0, 90.0 + 1e-9, 0.25), 10)
+    etas = np.round(np.arange(-25.0, 25.0 + 1e-9, 0.25), 10)
+    everywhere = np.ones((alphas.size, etas.size), bool)
+    flown = ((alphas >= -10.0) & (alphas <= 30.0))[:, None] & everywhere
+    cruise = ((alphas >= -5.0) & (alphas <= 15.0))[:, None] & (np.abs(etas) <= 10.0)[None, :]
+    region_masks = (("envelope", everywhere, "envelope"), ("alpha -10...30 deg", flown, "flown"),
+                    ("alpha -5...15, |eta| <= 10 deg", cruise, "cruise"))
+    suffixes = {name: suffix for name, _, suffix in region_masks}
+    names = ("CX", "CZ", "Cm")
+    rows, values = [], {f"node_error_{k}": v for k, v in nodes.items()}
+    values["node_error_max"] = max(nodes.values())
+    worst = {}
+    for qhat in (0.0, 0.01):
+        sm = _coefficient_grid(ac, alphas, etas, A.SMOOTH, qhat)
+        ex = _coefficient_grid(ac, alphas, etas, A.EXACT, qhat)
+        gr = _coefficient_grid(ac, alphas, etas, A.GRADIENT, qhat)
+        for k, n in enumerate(names):
+            for what, ref, idx in (("value", ex, k), ("d/dalpha vs exact", ex, A.CX_A + k),
+                                   ("d/deta vs exact", ex, A.CX_E + k), ("d/dalpha vs gradient", gr, A.CX_A + k),
+                                   ("d/deta vs gradient", gr, A.CX_E + k),
+                                   ("d2/dalpha2 vs gradient", gr, A.CX_AA + k)):
+                d = np.abs(sm[:, :, idx] - ref[:, :, idx])
+                for region, mask, _ in region_masks:
+                    sub = np.where(mask, d, -1.0)
+                    i, j = np.unravel_index(np.argmax(sub), sub.shape)
+                    key = (n, what, region)
+                    if key not in worst or sub[i, j] > worst[key][0]:
+                        worst[key] = (float(sub[i, j]), alphas[i], etas[j])
+    for (n, what, region), (v, a, e) in worst.items():
+        rows.append([n, what, region, f"{v:.4g}", f"{a:g}", f"{e:g}"])
+        tag = {"value": "dC", "d/dalpha vs exact": "dC_alpha", "d/deta vs exact": "dC_eta",
+               "d/dalpha vs gradient": "dC_alpha_gradient", "d/deta vs gradient": "dC_eta_gradient",
+               "d2/dalpha2 vs gradient": "dC_alpha2_gradient"}[what]
+        values[f"max_{tag}_{n}_{suffixes[region]}"] = v
+    for tag in ("dC", "dC_alpha", "dC_eta"):
+        for suffix in suffixes.values():
+            values[f"max_{tag}_{suffix}"] = max(values[f"max_{tag}_{n}_{suffix}"] for n in names)
+
+    # analytic partials against central differences of the spline itself (rad units)
+    rng = np.random.default_rng(2026)
+    fd1 = fd2 = 0.0
+    h = 1e-6
+    for _ in range(200):
+        a = math.radians(rng.uniform(-19.5, 89.5))
+        e = math.radians(rng.uniform(-24.5, 24.5))
+        base = ac.coefficient_derivatives(a, e, 0.1, 150.0, "smooth")
+        for var, da, de in (("alpha", h, 0.0), ("eta", 0.0, h)):
+            p = ac.coefficient_derivatives(a + da, e + de, 0.1, 150.0, "smooth")
+            m = ac.coefficient_derivatives(a - da, e - de, 0.1, 150.0, "smooth")
+            for n in names:
+                num1 = (p[n] - m[n]) / (2 * h)
+                fd1 = max(fd1, abs(num1 - base[f"{n}_{var}"]) / max(1.0, abs(base[f"{n}_{var}"])))
+                num2 = (p[f"{n}_{var}"] - m[f"{n}_{var}"]) / (2 * h)
+                fd2 = max(fd2, abs(num2 - base[f"{n}_{var}2"]) / max(1.0, abs(base[f"{n}_{var}2"])))
+    values["fd_first_rel_error"], values["fd_second_rel_error"] = fd1, fd2
+
+    # continuity across interior breakpoints (one-sided evaluations a tiny step apart)
+    grid = ac.tables.grid
+    eps = 1e-7  # deg
+    jumps = {0: 0.0, 1: 0.0, 2: 0.0}
+    kink45 = 0.0
+    ia_v = (0, 1, 2)
+    for a0 in grid[0, 1:-1]:
+        pair = _coefficient_grid(ac, np.array([a0 - eps, a0]), etas, A.SMOOTH, 0.01)
+        dv = np.abs(pair[1] - pair[0])
+        j0 = float(np.max(dv[:, ia_v]))
+        j1 = float(np.max(dv[:, [A.CX_A, A.CZ_A, A.CM_A]]))
+        j2 = float(np.max(dv[:, [A.CX_AA, A.CZ_AA, A.CM_AA]]))
+        jumps[0] = max(jumps[0], j0)
+        if abs(a0 - 45.0) < 1e-9:
+            kink45 = j1
+            continue
+        jumps[1], jumps[2] = max(jumps[1], j1), max(jumps[2], j2)
+    for e0 in (-10.0, 0.0, 10.0, 15.0, 20.0):
+        pair = np.stack([_coefficient_grid(ac, alphas, np.array([e]), A.SMOOTH, 0.01)[:, 0] for e in (e0 - eps, e0)])
+        dv = np.abs(pair[1] - pair[0])
+        jumps[0] = max(jumps[0], float(np.max(dv[:, ia_v])))
+        jumps[1] = max(jumps[1], float(np.max(dv[:, [A.CX_E, A.CZ_E, A.CM_E]])))
+        jumps[2] = max(jumps[2], float(np.max(dv[:, [A.CX_EE, A.CZ_EE, A.CM_EE]])))
+    values["jump_value_max"], values["jump_first_max"], values["jump_second_max"] = jumps[0], jumps[1], jumps[2]
+    values["lef_hold_slope_jump_45deg"] = kink45
+
+    # the trim of A-08 on both surfaces (what the model-mismatch runs start from)
+    ml, smooth = F16(), F16(surface="smooth")
+    tp, ts = trim(ml, 150.0, 5000.0), trim(smooth, 150.0, 5000.0)
+    c_ml = ml.coefficients(tp.alpha, tp.elevator, 0.0, 150.0)
+    c_sm = smooth.coefficients(tp.alpha, tp.elevator, 0.0, 150.0)
+    values.update({"trim_dCm": c_sm[2] - c_ml[2], "trim_dCZ": c_sm[1] - c_ml[1], "trim_dCX": c_sm[0] - c_ml[0],
+                   "trim_dalpha_deg": math.degrees(ts.alpha - tp.alpha),
+                   "trim_delevator_deg": math.degrees(ts.elevator - tp.elevator)})
+    tables = [
+        {"title": "Spline surface vs multilinear tables: largest departures (per rad for derivatives)",
+         "columns": ["coefficient", "quantity", "region", "max |difference|", "at alpha [deg]", "at eta [deg]"],
+         "rows": sorted(rows)},
+        {"title": "Spline at the table breakpoints: max |spline - entry| per table",
+         "columns": ["table", "max error"], "rows": [[k, f"{v:.3g}"] for k, v in nodes.items()]},
+        {"title": "Trim at A-08 (150 m/s, 5000 m) on both surfaces",
+         "columns": ["surface", "alpha [deg]", "elevator [deg]", "throttle", "C_X, C_Z, C_m at the multilinear trim"],
+         "rows": [["multilinear", f"{math.degrees(tp.alpha):.4f}", f"{math.degrees(tp.elevator):.4f}",
+                   f"{tp.throttle:.4f}", ", ".join(f"{v:.5f}" for v in c_ml)],
+                  ["smooth", f"{math.degrees(ts.alpha):.4f}", f"{math.degrees(ts.elevator):.4f}",
+                   f"{ts.throttle:.4f}", ", ".join(f"{v:.5f}" for v in c_sm)]]},
+    ]
+    return ProcedureResult(values=values, tables=tables, figures=[_smooth_figure(ac)])
+
+
+def _smooth_figure(ac: F16):
+    """C_Z and C_m against alpha at eta = 0 and -10 deg: values, first and second alpha-partials per mode."""
+    from ..plant import aerodynamics as A
+    from .plots import plt, to_svg
+
+    alphas = np.round(np.arange(-20.0, 60.0 + 1e-9, 0.1), 10)
+    etas = np.array([0.0, -10.0])
+    grids = {m: _coefficient_grid(ac, alphas, etas, code, 0.0)
+             for m, code in (("multilinear / exact", A.EXACT), ("gradient tables", A.GRADIENT), ("smooth", A.SMOOTH))}
+    fig, axes = plt.subplots(3, 2, figsize=(7.5, 6.6), sharex=True)
+    for col, (k, name) in enumerate(((1, "C_Z"), (2, "C_m"))):
+        for m, g in grids.items():
+            if m != "gradient tables":
+                axes[0, col].plot(alphas, g[:, 0, k], label=f"{m}, eta 0")
+                axes[0, col].plot(alphas, g[:, 1, k], ls="--", label=f"{m}, eta -10")
+            axes[1, col].plot(alphas, g[:, 0, A.CX_A + k], label=m)
+            if m != "multilinear / exact":
+                axes[2, col].plot(alphas, g[:, 0, A.CX_AA + k], label=m)
+        axes[0, col].set_title(f"{name} (eta = 0, -10 deg)", loc="left")
+        axes[1, col].set_title(f"d{name}/dalpha [1/rad], eta = 0", loc="left")
+        axes[2, col].set_title(f"d2{name}/dalpha2 [1/rad2], eta = 0 (exact: 0 inside cells)", loc="left")
+        axes[2, col].set_xlabel("alpha [deg]")
+        for r in range(3):
+            axes[r, col].legend(loc="best", fontsize=6)
+    fig.suptitle("TP-1538 tables: multilinear interpolant, thesis gradient tables and the interpolating cubic spline",
+                 fontsize=9)
+    return ("smooth_surface", to_svg(fig), "C_Z and C_m of the build-up (2.30), (2.33) against alpha on both "
+            "surfaces, with the first and second alpha-partials of the three derivative modes.")
+
+
+@procedure
+def designed_stability(case) -> ProcedureResult:
+    """Γ-regions of the designed gains (data/designed_gains.json) for gamma3 and nz2 (no thesis gains).
+
+    Per loop: the Γ spec and parameter plane stored with the design; for the situations
+    ``no_pch`` and ``pch`` of the analysis model s^r y = G_A nu: design point inside, margin
+    (compared with the recorded one), every pole of every situation (y/y_cmd, incl. the RM
+    poles and the PCH command loop (4.40)/(4.44)) inside Γ; region figures.
+    """
+    from ..analysis import analyse_loop, loop_region, region_figure
+    from ..analysis.gamma_regions import parse_boundary
+    from ..fcs.loops import loop as get_loop
+
+    loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.has_designed_gains]
+    values, tables, figures = {}, [], []
+    for lid in loops:
+        spec = get_loop(lid)
+        if not spec.has_designed_gains:
+            from ..errors import UsageError
+
+            raise UsageError(f"{lid} has no designed gains (data/designed_gains.json)")
+        design = spec.design
+        boundary, params = design["gamma_spec"], tuple(design["params"])
+        regions = parse_boundary(boundary)
+        res = analyse_loop(lid, boundary, params, region=False)
+        outside, rows = 0, []
+        for s in res["situations"]:
+            poles = np.array([complex(re_, im) for re_, im in s["poles"]])
+            inside = np.all([g.contains(poles) for g in regions], axis=0)
+            default = s["variant"] == "as_published"  # the structure the simulation flies
+            if default:
+                outside += int(np.sum(~inside))
+            z = -poles.real / np.abs(poles)
+            rows.append([s["name"], s["variant"], _fmt_roots(s["poles"]), f"{np.min(-poles.real):.3f}",
+                         f"{np.min(z):.3f}", "yes" if np.all(inside) else "no",
+                         "flown (default)" if default else "not flown"])
+        values[f"{lid}_poles_outside_gamma"] = outside
+        for sit in ("no_pch", "pch"):
+            reg = loop_region(lid, boundary, params, situation=sit)
+            values[f"{lid}_{sit}_inside"] = bool(reg.inside)
+            values[f"{lid}_{sit}_margin"] = float(reg.margin)
+            recorded = float(design["margin"][sit])
+            values[f"{lid}_{sit}_margin_vs_recorded"] = abs(reg.margin - recorded) / recorded
+            svg = region_figure(lid, boundary, params=params, situation=sit)
+            figures.append((f"region_{lid}_{sit}", svg,
+                            f"{lid} ({sit}): Γ = {boundary} in the ({', '.join(params)}) plane; designed point "
+                            f"{'inside' if reg.inside else 'OUTSIDE'}, margin {reg.margin:.3g} "
+                            f"(recorded {recorded:.3g})"))
+        g = ", ".join(f"{k} = {v:g}" for k, v in spec.gains.items())
+        rm = ", ".join(f"a{i} = {a:g}" for i, a in enumerate(spec.reference_model.coefficients))
+        tables.append({"title": f"{lid} (designed, not from the thesis): {rm}; {g}; Γ = {boundary}",
+                       "columns": ["situation", "variant", "poles (y / y_cmd)", "min decay [1/s]", "min damping",
+                                   "all in Γ", "structure"], "rows": rows})
+        tables.append({"title": f"{lid}: justification of the design", "columns": ["text"],
+                       "rows": [[design["justification"]]]})
+    return ProcedureResult(values=values, tables=tables, figures=figures)
