@@ -391,3 +391,11 @@ def cv(ctx, run=None, signal="q", window=None):
     r = ctx.get(run)
     x = _finite(r[signal][_window(r, window)])
     return float(np.std(x) / abs(np.mean(x)))
+
+
+@metric
+def percentile_abs(ctx, run=None, signal="error", q=99.0, window=None, normalise=None):
+    """The q-th percentile of |signal| over the window (robust to isolated spikes, e.g. the
+    impulses of a multilinear plant's third derivative at table breakpoints)."""
+    r = ctx.get(run)
+    return _scale(float(np.percentile(np.abs(_finite(r[signal][_window(r, window)])), q)), normalise)
