@@ -190,6 +190,8 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     multilinear on-board tables).  ``derivative_mode``: ``gradient`` | ``exact`` | ``smooth``
     (on-board model on the spline surface).  ``plant``: the flown aircraft, e.g.
     ``F16(surface="smooth")``; the "true" derivative is that of the plant's own surface.
+    ``lift_damping``, ``elevator_acceleration_lift``: on-board options as in
+    :func:`f16verify.sim.simulate` (the latter: gamma3/nz2 laws neglect L_eta eta'').
     """
     if loop_id not in SUPPORTED:
         loop(loop_id)
@@ -228,7 +230,8 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
     sig["achieved"] = _achieved(loop_id, rows, sample_time)
     sig["error"] = sig["nu"] - sig["achieved"]
     meta = {"loop": loop_id, "sample_time": sample_time, "method": method, "derivative_mode": derivative_mode,
-            "elevator_rate": elevator_rate, "lift_damping": lift_damping, "plant_surface": plant.surface, "trim": tp}
+            "elevator_rate": elevator_rate, "lift_damping": lift_damping, "plant_surface": plant.surface,
+            "elevator_acceleration_lift": elevator_acceleration_lift, "trim": tp}
     if int(status[0]) != E.OK:
         return SimulationResult(sig, STOPPED, f"stopped at t = {status[2]:.4f} s: " + E.describe(int(status[0]), status[1]),
                                 float(status[2]), meta)

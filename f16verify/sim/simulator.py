@@ -90,6 +90,7 @@ class SimulationSetup:
     settings: dict[str, LoopSettings] = field(default_factory=dict)
     lift_damping: bool = False
     plant_surface: str = "multilinear"
+    elevator_acceleration_lift: bool = True
 
 
 def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None = None, *, duration: float,
@@ -116,7 +117,11 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     ``F16(surface="smooth")`` to fly the spline surface (default ``F16()``, multilinear);
     ``onboard`` defaults to the plant's variant and constants.
     ``lift_damping`` (beyond the thesis): the on-board model keeps the lift's pitch-rate
-    damping L_q q' that the thesis neglects (R-10).
+    damping L_q q' that the thesis neglects (R-10).  ``elevator_acceleration_lift`` False
+    (beyond the thesis): the gamma3/nz2 laws neglect L_eta eta'' of (3.69), whose inversion
+    cancels the non-minimum-phase zero of gamma/eta and makes the elevator diverge (nu_hat keeps
+    it).  Loops without published gains (gamma3, nz2) fly the designed ones of
+    ``data/designed_gains.json`` unless ``gains``/``reference_models`` are given.
     """
     chain, velocity = _resolve_loops(loops)
     if derivative_mode not in A.DERIVATIVE_MODES:
@@ -218,7 +223,7 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     code = int(status[K.S_CODE])
     setup = SimulationSetup(chain, velocity, duration, dt, substeps, speed, altitude, gamma, derivative_mode,
                             inversion, rd2_integrator_on, nz1_thesis_denominator, settings, lift_damping,
-                            plant.surface)
+                            plant.surface, elevator_acceleration_lift)
     meta = {"setup": setup, "trim": tp, "trim_values": trim_values, "loops": list(slots),
             "inversion_flags": int(status[K.S_ALLOC_FLAGS])}
     if code != E.OK:
