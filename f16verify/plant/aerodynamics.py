@@ -175,7 +175,7 @@ def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta
     out[CM_EE] = cm_ee * _D2
 
 
-@njit(inline="always")
+@njit
 def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_derivs, out):
     """Build-up (2.29)-(2.33) on the spline surface (:mod:`.smooth`): values and partials per rad.
 

@@ -104,7 +104,7 @@ def smooth_coefficients(alpha: np.ndarray, alpha2: np.ndarray, dh1: np.ndarray, 
 
 
 # ----------------------------------------------------------------------------- compiled evaluation
-@njit(inline="always")
+@njit
 def poly2(sc, k, i, x, j, y):
     """Bicubic cell (i, j) of table ``k`` at offsets x = a - a_i, y = e - e_j (deg).
 
@@ -131,14 +131,14 @@ def poly2(sc, k, i, x, j, y):
     return f, fa, fe, faa, fee, fae
 
 
-@njit(inline="always")
+@njit
 def poly1_alpha(sc, k, i, x):
     """Cubic alpha-only table ``k`` in cell i at x = a - a_i: ``(f, f_a, f_aa)`` (per deg)."""
     c0, c1, c2, c3 = sc[k, i, 0, 0, 0], sc[k, i, 0, 1, 0], sc[k, i, 0, 2, 0], sc[k, i, 0, 3, 0]
     return (c0 + x * (c1 + x * (c2 + x * c3)), c1 + x * (2.0 * c2 + 3.0 * x * c3), 2.0 * c2 + 6.0 * x * c3)
 
 
-@njit(inline="always")
+@njit
 def poly1_eta(sc, k, j, y):
     """Cubic eta-only table ``k`` in cell j at y = e - e_j: ``(f, f_e, f_ee)`` (per deg)."""
     c0, c1, c2, c3 = sc[k, 0, j, 0, 0], sc[k, 0, j, 0, 1], sc[k, 0, j, 0, 2], sc[k, 0, j, 0, 3]
