@@ -1,7 +1,6 @@
 """The result of one simulation: named signals (SI units, radians) and how the run ended."""
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -45,15 +44,19 @@ class SimulationResult:
     def columns(self) -> list[str]:
         return list(self.signals)
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write all signals as CSV columns with the same names (full float precision)."""
+    def to_csv(self, path: str | Path, stride: int = 1) -> Path:
+        """Write the signals as CSV columns with the same names (SI, rad; 17 significant digits: exact round trip).
+
+        ``stride`` > 1 writes every stride-th sample (the last one always included).
+        """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         cols = self.columns
         data = np.column_stack([self.signals[c] for c in cols]) if cols else np.empty((0, 0))
+        if stride > 1 and data.shape[0]:
+            keep = np.unique(np.r_[np.arange(0, data.shape[0], stride), data.shape[0] - 1])
+            data = data[keep]
         with path.open("w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(cols)
-            for row in data:
-                w.writerow([repr(float(v)) for v in row])
+            fh.write(",".join(cols) + "\n")
+            np.savetxt(fh, data, fmt="%.17g", delimiter=",")
         return path

@@ -68,6 +68,8 @@ def _actuator(setup: dict) -> SimulationResult:
     return SimulationResult(sig, COMPLETED, meta={"actuator": act.name})
 
 
+MAX_CSV_ROWS = 5001  # longer runs (the 1e-3 and 1e-4 s inversion tests) are written decimated
+
 RUNNERS = {"simulation": _simulate, "inversion": _inversion, "actuator": _actuator}
 
 
@@ -161,7 +163,10 @@ def run_case(case: Case, out_dir: Path) -> dict:
     # outputs: time series, figures, tables
     for i, (name, r) in enumerate(results.items()):
         fname = "timeseries.csv" if i == 0 else f"timeseries-{name}.csv"
-        r.to_csv(case_dir / fname)
+        stride = max(1, math.ceil(r.t.size / MAX_CSV_ROWS))
+        r.to_csv(case_dir / fname, stride)
+        if stride > 1:
+            record["setup"][f"timeseries {name}"] = f"every {stride}th sample written (of {r.t.size})"
         if i == 0:
             record["timeseries"] = f"cases/{case.id}/{fname}"
     record["figures"] = _figures(case, results, proc, case_dir)
