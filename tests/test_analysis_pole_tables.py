@@ -7,7 +7,6 @@ from f16verify.analysis.causes import gain_fit, misprint
 from f16verify.analysis.linear_models import build_model
 from f16verify.analysis.pole_tables import as_complex, compare, printed_units
 from f16verify.analysis.requirements import requirement_checks
-from f16verify.errors import UsageError
 from f16verify.fcs.loops import loop
 
 

@@ -109,7 +109,7 @@ def test_gradient_derivatives_are_the_thesis_tables_and_not_exact(aircraft):
     """At a breakpoint the gradient-mode slope is the central difference of neighbouring entries."""
     d = raw_data()
     cz = np.array(d["aero_beta0"]["CZ"]["values"])
-    i, j = 7, 2  # alpha = 15 deg, eta = 0
+    i = 7  # alpha = 15 deg (row), eta = 0 (column 2)
     g = aircraft.coefficient_derivatives(math.radians(15.0), 0.0, 0.0, 150.0, "gradient")
     expected_eta = (cz[i, 3] - cz[i, 1]) / 20.0 * 180 / math.pi
     assert g["CZ_eta"] == pytest.approx(expected_eta, rel=1e-12)

@@ -11,7 +11,6 @@ import pytest
 
 from f16verify.report import aggregate, registry
 from f16verify.report.html import render_html, template_dir
-from f16verify.report.junit import junit_xml
 from f16verify.report.pdf import write_pdf
 from f16verify.report.svg import FigureError, clean_svg
 from f16verify.report.writer import dumps, rerender, write_report

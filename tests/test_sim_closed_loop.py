@@ -115,3 +115,8 @@ def test_bad_arguments():
         simulate(["alpha2", "theta2"], duration=1)
     with pytest.raises(UsageError, match="command for"):
         simulate(["q1"], {"alpha2": S.Constant(0.0)}, duration=1)
+
+
+def test_ideal_actuators_are_rejected_in_closed_loop():
+    with pytest.raises(UsageError, match="ideal actuators"):
+        simulate(["q1"], duration=1, elevator=ELEVATOR.with_ideal())

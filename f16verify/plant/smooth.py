@@ -153,7 +153,7 @@ def node_errors(tables, raw: dict, variant: str = "sonneveldt") -> dict[str, flo
     """
     sc = tables.smooth
     bp = raw["breakpoints"]
-    a1, a2 = np.array(bp["ALPHA1"]), np.array(bp["ALPHA2"])
+    a1 = np.array(bp["ALPHA1"])
     dh1, dh3 = np.array(bp["DH1"]), np.array(bp["DH3"])
     tabs, son = raw["aero_beta0"], raw["variants"]["sonneveldt"]
 

@@ -44,6 +44,7 @@ from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.aircraft import F16
 from ..plant.trim import trim
+from .options import check_inversion_options, onboard_model
 from .result import COMPLETED, STOPPED, SimulationResult
 from .signals import Signal
 
@@ -197,23 +198,12 @@ def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: fl
         loop(loop_id)
         raise UsageError(f"the inversion test runs loops that end in an actuator command: {', '.join(SUPPORTED)} "
                          f"(cascaded loops are exact by construction, REQ-NDI-09); got {loop_id!r}")
-    if method not in C.INVERSION_METHODS:
-        raise UsageError(f"unknown inversion method {method!r}; valid: {', '.join(C.INVERSION_METHODS)}")
+    check_inversion_options(derivative_mode, method)
     if method == "analytical" and loop_id == "V1":
         raise UsageError("the analytical inversion exists for the elevator (q-dot) path only")
-    if method == "analytical" and derivative_mode == "smooth":
-        raise UsageError("the analytical q-dot inversion solves the multilinear tables; use method='allocation' "
-                         "with derivative_mode='smooth'")
-    if derivative_mode not in A.DERIVATIVE_MODES:
-        raise UsageError(f"unknown derivative mode {derivative_mode!r}; valid: {', '.join(A.DERIVATIVE_MODES)}")
     if elevator_rate not in RATE_MODES:
         raise UsageError(f"elevator_rate must be one of {', '.join(RATE_MODES)}")
-    plant = plant or F16()
-    onboard = onboard or plant
-    if lift_damping:
-        onboard = onboard.with_constants(lift_damping=True)
-    if not elevator_acceleration_lift:
-        onboard = onboard.with_constants(elevator_acceleration_lift=False)
+    plant, onboard = onboard_model(plant, onboard, lift_damping, elevator_acceleration_lift)
     tp = trim(plant, speed, altitude)
     n = int(round(duration / sample_time)) + 1
     t = np.arange(n) * sample_time

@@ -50,7 +50,6 @@ def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, t
     eta = _clamp(xs[I_ETA], act_e)
     dth = _clamp(xs[I_DTH], act_t)
     eta_rate = effective_rate(eta, xs[I_ETA_RATE], act_e)
-    dth_rate = effective_rate(dth, xs[I_DTH_RATE], act_t)
     plant_x = xs[:AC.N_STATE]
     # (1) sensor block: on-board model with measured states and actual actuator outputs
     st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, p_ob, tabs_ob, eng, True, mode, qv_ob)

@@ -12,7 +12,6 @@ an outer loop is added automatically (theta1 -> q1, gamma1 -> alpha2, ...; Sec. 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -22,7 +21,7 @@ from ..errors import UsageError
 from ..fcs import codes as C
 from ..fcs.controller import N_SLOT_LOG, SL_CMD, SL_E, SL_NU, SL_NUH, SL_NUHAT, SL_NURM, SL_OUT, SL_RM, SL_RM1, SL_RM2
 from ..fcs.error_controller import RD2_INTEGRATOR, error_controller_gains
-from ..fcs.loops import LOOP_IDS, ReferenceModel, cascade, loop
+from ..fcs.loops import ReferenceModel, cascade, loop
 from ..fcs.onboard import measured_outputs
 from ..plant import aerodynamics as A
 from ..plant import aircraft as AC
@@ -31,6 +30,7 @@ from ..plant.actuators import ELEVATOR, THROTTLE, Actuator
 from ..plant.aircraft import F16
 from ..plant.trim import TrimPoint, trim
 from . import kernel as K
+from .options import check_inversion_options, onboard_model
 from .result import COMPLETED, STOPPED, SimulationResult
 from .signals import Constant, Signal
 
@@ -124,13 +124,10 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     ``data/designed_gains.json`` unless ``gains``/``reference_models`` are given.
     """
     chain, velocity = _resolve_loops(loops)
-    if derivative_mode not in A.DERIVATIVE_MODES:
-        raise UsageError(f"unknown derivative mode {derivative_mode!r}; valid: {', '.join(A.DERIVATIVE_MODES)}")
-    if inversion not in C.INVERSION_METHODS:
-        raise UsageError(f"unknown inversion method {inversion!r}; valid: {', '.join(C.INVERSION_METHODS)}")
-    if inversion == "analytical" and derivative_mode == "smooth":
-        raise UsageError("the analytical q-dot inversion solves the multilinear tables; "
-                         "use inversion='allocation' with derivative_mode='smooth'")
+    check_inversion_options(derivative_mode, inversion)
+    if elevator.ideal or throttle.ideal:
+        raise UsageError("ideal actuators need the one-sample memory of the chapter-3 harness "
+                         "(f16verify.sim.inversion_test); the closed loop flies the Table 1 actuators")
     if rd2_integrator_on not in RD2_INTEGRATOR:
         raise UsageError(f"rd2_integrator_on must be one of {', '.join(RD2_INTEGRATOR)}")
     if dt <= 0 or duration <= 0 or substeps < 1:
@@ -140,12 +137,7 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal] | None =
     for key in commands:
         if key not in external:
             raise UsageError(f"command for {key!r} but the externally commanded loops are {', '.join(external) or 'none'}")
-    plant = plant or F16()
-    onboard = onboard or plant
-    if lift_damping:
-        onboard = onboard.with_constants(lift_damping=True)
-    if not elevator_acceleration_lift:
-        onboard = onboard.with_constants(elevator_acceleration_lift=False)
+    plant, onboard = onboard_model(plant, onboard, lift_damping, elevator_acceleration_lift)
     tp = trim_point or trim(plant, speed, altitude, gamma)
 
     # --- loop parameter rows -------------------------------------------------------------

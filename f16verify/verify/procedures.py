@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import EnvelopeError
 from ..fcs import codes as C
 from ..fcs.inversion import loop_law
-from ..fcs.loops import LOOP_IDS, all_loops, cascade
+from ..fcs.loops import all_loops, cascade
 from ..plant import aircraft as AC
 from ..plant.actuators import ELEVATOR, THROTTLE, simulate_actuator_kernel
 from ..plant.aircraft import F16

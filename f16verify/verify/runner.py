@@ -21,7 +21,7 @@ from ..report.aggregate import case_verdict
 from ..sim.inversion_test import inversion_test
 from ..sim.result import COMPLETED, SimulationResult
 from ..sim.simulator import simulate
-from .cases import Case, Run
+from .cases import Case
 from .checks import FAIL, Check, judge
 from .metrics import RunContext, compute
 from .procedures import PROCEDURES, ProcedureResult

@@ -4,16 +4,15 @@ from __future__ import annotations
 import datetime as _dt
 import os
 import re
-import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable
 
 from ..errors import CaseError
 from ..report import aggregate
 from ..report.environment import environment_stamp
 from ..report.registry import inconsistencies, requirements
-from .cases import Case, load_case
+from .cases import load_case
 from .runner import run_case
 
 SCHEMA = "f16verify-results/1"
