@@ -108,21 +108,24 @@ def inversion_figure(results: dict, title: str) -> str:
 
 
 def actuator_figure(results: dict, title: str) -> str:
-    fig, axes = plt.subplots(2, 1, figsize=(7.0, 3.8), sharex=True)
-    for name, r in results.items():
+    """Command, position and rate with the Table 1 limits; one column per run (own units)."""
+    n = len(results)
+    fig, axes = plt.subplots(2, n, figsize=(7.0 if n == 1 else 3.6 * n, 3.8), sharex="col", squeeze=False)
+    for col, (name, r) in enumerate(results.items()):
         act = ELEVATOR if r.meta["actuator"] == "elevator" else THROTTLE
-        scale = math.degrees(1.0) if act is ELEVATOR else 1.0
-        axes[0].plot(r.t, r["cmd"] * scale, "k--", label=f"{name}: command")
-        axes[0].plot(r.t, r["position"] * scale, label=f"{name}: position")
-        axes[1].plot(r.t, r["rate"] * scale, label=f"{name}: rate")
+        scale, unit = (math.degrees(1.0), "deg") if act is ELEVATOR else (1.0, "-")
+        top, bottom = axes[0][col], axes[1][col]
+        top.plot(r.t, r["cmd"] * scale, "k--", label="command")
+        top.plot(r.t, r["position"] * scale, color="tab:blue", label="position")
+        bottom.plot(r.t, r["rate"] * scale, color="tab:green", label="rate")
         for lim in (act.u_min, act.u_max):
-            axes[0].axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
+            top.axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
         for lim in (act.rate_min, act.rate_max):
-            axes[1].axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
-        unit = "deg" if act is ELEVATOR else "-"
-        axes[0].set_ylabel(f"position [{unit}]")
-        axes[1].set_ylabel(f"rate [{unit}/s]")
-    axes[0].legend(loc="best")
-    axes[1].set_xlabel("t [s]")
+            bottom.axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
+        top.set_title(f"{name} ({act.name})", loc="left")
+        top.set_ylabel(f"position [{unit}]")
+        bottom.set_ylabel(f"rate [{unit}/s]")
+        bottom.set_xlabel("t [s]")
+        top.legend(loc="best")
     fig.suptitle(title, fontsize=9)
     return to_svg(fig)

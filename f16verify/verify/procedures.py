@@ -233,9 +233,10 @@ def stability(case) -> ProcedureResult:
                                    "agrees", "note"], "rows": rows})
         try:
             svg = region_figure(lid)
+            margin = res["region"].get("margin")
             figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the "
                             f"({', '.join(res['region']['params'])}) plane, design point marked "
-                            f"(margin {res['region']['margin']:.3g})"))
+                            f"(margin {'n/a' if margin is None else format(margin, '.3g')})"))
         except Exception as exc:  # a figure failure must not hide the tables
             tables.append({"title": f"{lid}: region figure not drawn", "columns": ["reason"], "rows": [[str(exc)]]})
     return ProcedureResult(checks=checks, tables=tables, figures=figures)
