@@ -33,13 +33,16 @@ def test_requirements_match_spec_section_10():
     ids += [f"REQ-TAB-{n:02d}" for n in range(int(ranged[1]), int(ranged[2]) + 1)]
     shipped = [r["id"] for r in registry.requirements()]
     assert len(shipped) == len(set(shipped))
-    assert set(shipped) == set(ids)
+    assert {i for i in shipped if i.startswith("REQ-")} == set(ids)
+    # the beyond-the-thesis evidence is traced to the spec's extension ids (Sec. 12)
+    spec_ext = set(_row_ids(_spec_section("## 12. Future work", "| EXT-08"), "EXT")) | {"EXT-08"}
+    assert {i for i in shipped if i.startswith("EXT-")} <= spec_ext
 
 
 def test_requirement_groups_are_spec_headings():
     sec = _spec_section("## 10. Verification requirements", "## 11. Reconstructions")
     headings = set(re.findall(r"^### (10\.\d .+)$", sec, re.M))
-    groups = {r["group"] for r in registry.requirements()}
+    groups = {r["group"] for r in registry.requirements() if r["id"].startswith("REQ-")}
     assert groups == headings
 
 
@@ -65,7 +68,7 @@ def test_loaders_return_copies_and_lookup_covers_everything():
     assert lookup["I-01"]["kind"] == "inconsistency" and "−4.79" in lookup["I-01"]["text"]
     assert lookup["A-08"]["kind"] == "assumption" and "5000 m" in lookup["A-08"]["text"]
     assert lookup["REQ-ACT-07"]["group"] == "10.2 Actuators"
-    assert len(lookup) == 69 + 14 + 25 + 20
+    assert len(lookup) == 69 + 3 + 14 + 25 + 20  # REQ + EXT-02/03/08 + A + R + I
 
 
 def test_environment_stamp_has_schema_fields():
