@@ -88,3 +88,21 @@ def test_gamma3_with_supplied_gains(app):
     res = json.loads(out)
     assert res["relative_degree"] == 3 and len(res["situations"]) == 2
     assert res["region"]["params"] == ["Kp1", "Kp2"]
+
+
+def test_repeated_call_is_served_from_the_memo(app, tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    from f16verify.analysis import cache
+
+    first = run(app, "--loop", "theta1", "--json")
+    files = list((tmp_path / "f16verify" / "stability").glob("*.json"))
+    assert len(files) == 1
+    # a tampered memo entry is what the second call prints: proof that it did not recompute
+    data = json.loads(files[0].read_text())
+    data[0]["gains"]["Kp"] = 123.0
+    files[0].write_text(json.dumps(data))
+    second = run(app, "--loop", "theta1", "--json")
+    assert json.loads(second[1])["gains"]["Kp"] == 123.0
+    assert json.loads(first[1])["gains"]["Kp"] == 5.0
+    # another argument set is another key
+    assert cache.key({"loop": "theta1"}) != cache.key({"loop": "theta2"})
