@@ -36,7 +36,9 @@ def fly(loop_id, amp, pch=True, **kw):
 @pytest.mark.parametrize("loop_id", sorted(STEPS))
 def test_step_settles_to_command(loop_id):
     amp = STEPS[loop_id]
-    r = fly(loop_id, amp)
+    # n_z RD-1 with the thesis' derivative chain is lightly damped (its nu_hat misses the lift
+    # damping, S5-5 / X-LD-NZ1): it settles once the on-board model keeps L_q q'
+    r = fly(loop_id, amp, lift_damping=(loop_id == "nz1"))
     assert r.completed, r.reason
     y = r[loop(loop_id).output]
     allowance = 0.05 if loop_id in TABLE_DERIVATIVE_LOOPS else 0.02
@@ -47,6 +49,15 @@ def test_step_settles_to_command(loop_id):
     assert np.abs(r["de_dot"]).max() <= ELEVATOR.rate_max + 1e-12
     assert r["dth"].min() >= 0 and r["dth"].max() <= 1
     assert r["dth_dot"].min() >= THROTTLE.rate_min - 1e-12 and r["dth_dot"].max() <= THROTTLE.rate_max + 1e-12
+
+
+def test_nz1_thesis_chain_stays_bounded_but_separates_from_its_rm():
+    r = fly("nz1", 0.5)
+    assert r.completed and np.abs(r["nz"] - 1.0).max() < 2.0
+    gap = np.abs(r["nz1.rm"] - r["nz"]).max()
+    r_ld = fly("nz1", 0.5, lift_damping=True)
+    gap_ld = np.abs(r_ld["nz1.rm"] - r_ld["nz"]).max()
+    assert gap > 3 * gap_ld
 
 
 @pytest.mark.parametrize("loop_id", ["q1", "V1", "theta1", "theta2", "alpha1", "gamma1"])

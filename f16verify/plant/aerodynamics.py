@@ -47,6 +47,46 @@ _D = 180.0 / math.pi
 _D2 = _D * _D
 
 
+@njit
+def _build_up(xd, zd, md, x0, z0, m0, lx, lz, lm, qx, qz, qm, dcm, ds, el, qhat, cg_arm):
+    """(C_X, C_Z, C_m) of (2.29), (2.30), (2.33) from the table parts.
+
+    The build-up is linear in the parts and eta_el does not depend on alpha, so the same
+    function gives the alpha-derivatives of the totals from the alpha-derivatives of the parts.
+    ``xd, zd, md``: C_*,d(a, e); ``x0, z0, m0``: C_*,d(a, 0); ``lx, lz, lm``: LEF tables;
+    ``qx, qz, qm``: C_*q + dC_*q,lef; ``dcm``: dC_m; ``ds``: dC_m,ds; ``el``: eta_el(e).
+    """
+    cx = xd + (lx - x0) + qhat * qx
+    cz = zd + (lz - z0) + qhat * qz
+    cm = cz * cg_arm + el * md + (lm - m0) + qhat * qm + dcm + ds
+    return cx, cz, cm
+
+
+@njit
+def _eta_partials(xd_e, zd_e, md, md_e, xd_ee, zd_ee, md_ee, el, el_e, el_ee, ds_e, ds_ee, cg_arm):
+    """First and second eta-partials of the totals (product rule on eta_el * C_m,d)."""
+    cm_e = zd_e * cg_arm + el * md_e + el_e * md + ds_e
+    cm_ee = zd_ee * cg_arm + el * md_ee + 2.0 * el_e * md_e + el_ee * md + ds_ee
+    return xd_e, zd_e, cm_e, xd_ee, zd_ee, cm_ee
+
+
+@njit
+def _store_partials(out, cx_a, cz_a, cm_a, cx_e, cz_e, cm_e, cx_aa, cz_aa, cm_aa, cx_ee, cz_ee, cm_ee):
+    """Per-degree partials -> per-rad entries of ``out``."""
+    out[CX_A] = cx_a * _D
+    out[CZ_A] = cz_a * _D
+    out[CM_A] = cm_a * _D
+    out[CX_E] = cx_e * _D
+    out[CZ_E] = cz_e * _D
+    out[CM_E] = cm_e * _D
+    out[CX_AA] = cx_aa * _D2
+    out[CZ_AA] = cz_aa * _D2
+    out[CM_AA] = cm_aa * _D2
+    out[CX_EE] = cx_ee * _D2
+    out[CZ_EE] = cz_ee * _D2
+    out[CM_EE] = cm_ee * _D2
+
+
 @njit(inline="always")
 def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, out):
     """Total coefficients (and, if ``want_derivs``, their alpha/eta partials per rad) into ``out``.
@@ -76,11 +116,10 @@ def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta
 
     cxq = lin_k(tab, T.XQ, ia, wa) + lin_k(tab, T.DXQ_LEF, ia, wa)
     czq = lin_k(tab, T.ZQ, ia, wa) + lin_k(tab, T.DZQ_LEF, ia, wa)
-    cx = cxd + (lin_k(tab, T.LEF_X, ia, wa) - cx0) + qhat * cxq
-    cz = czd + (lin_k(tab, T.LEF_Z, ia, wa) - cz0) + qhat * czq
-    cm = (cz * cg_arm + eta_el * cmd + (lin_k(tab, T.LEF_M, ia, wa) - cm0)
-          + qhat * (lin_k(tab, T.MQ, ia, wa) + lin_k(tab, T.DMQ_LEF, ia, wa))
-          + lin_k(tab, T.DCM, ia, wa) + ds)
+    cmq = lin_k(tab, T.MQ, ia, wa) + lin_k(tab, T.DMQ_LEF, ia, wa)
+    cx, cz, cm = _build_up(cxd, czd, cmd, cx0, cz0, cm0, lin_k(tab, T.LEF_X, ia, wa), lin_k(tab, T.LEF_Z, ia, wa),
+                           lin_k(tab, T.LEF_M, ia, wa), cxq, czq, cmq, lin_k(tab, T.DCM, ia, wa), ds, eta_el,
+                           qhat, cg_arm)
     out[CX] = cx
     out[CZ] = cz
     out[CM] = cm
@@ -153,26 +192,13 @@ def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta
         lx_aa = lz_aa = lm_aa = qx_aa = qz_aa = qm_aa = dcm_aa = 0.0
         eta_ee = ds_aa = ds_ee = 0.0
 
-    cx_a = cxd_a + lx_a - cx0_a + qhat * qx_a
-    cz_a = czd_a + lz_a - cz0_a + qhat * qz_a
-    cm_a = cz_a * cg_arm + eta_el * cmd_a + lm_a - cm0_a + qhat * qm_a + dcm_a + ds_a
-    cx_aa = cxd_aa + lx_aa - cx0_aa + qhat * qx_aa
-    cz_aa = czd_aa + lz_aa - cz0_aa + qhat * qz_aa
-    cm_aa = cz_aa * cg_arm + eta_el * cmd_aa + lm_aa - cm0_aa + qhat * qm_aa + dcm_aa + ds_aa
-    cm_e = czd_e * cg_arm + eta_el * cmd_e + eta_e * cmd + ds_e
-    cm_ee = czd_ee * cg_arm + eta_el * cmd_ee + 2.0 * eta_e * cmd_e + eta_ee * cmd + ds_ee
-    out[CX_A] = cx_a * _D
-    out[CZ_A] = cz_a * _D
-    out[CM_A] = cm_a * _D
-    out[CX_E] = cxd_e * _D
-    out[CZ_E] = czd_e * _D
-    out[CM_E] = cm_e * _D
-    out[CX_AA] = cx_aa * _D2
-    out[CZ_AA] = cz_aa * _D2
-    out[CM_AA] = cm_aa * _D2
-    out[CX_EE] = cxd_ee * _D2
-    out[CZ_EE] = czd_ee * _D2
-    out[CM_EE] = cm_ee * _D2
+    cx_a, cz_a, cm_a = _build_up(cxd_a, czd_a, cmd_a, cx0_a, cz0_a, cm0_a, lx_a, lz_a, lm_a, qx_a, qz_a, qm_a,
+                                 dcm_a, ds_a, eta_el, qhat, cg_arm)
+    cx_aa, cz_aa, cm_aa = _build_up(cxd_aa, czd_aa, cmd_aa, cx0_aa, cz0_aa, cm0_aa, lx_aa, lz_aa, lm_aa, qx_aa, qz_aa,
+                                    qm_aa, dcm_aa, ds_aa, eta_el, qhat, cg_arm)
+    cx_e, cz_e, cm_e, cx_ee, cz_ee, cm_ee = _eta_partials(cxd_e, czd_e, cmd, cmd_e, cxd_ee, czd_ee, cmd_ee, eta_el,
+                                                          eta_e, eta_ee, ds_e, ds_ee, cg_arm)
+    _store_partials(out, cx_a, cz_a, cm_a, cx_e, cz_e, cm_e, cx_aa, cz_aa, cm_aa, cx_ee, cz_ee, cm_ee)
 
 
 @njit
@@ -205,9 +231,7 @@ def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_de
     qm2, qm2_a, qm2_aa = SM.poly1_alpha(sc, a0 + 8, ia, xa)
     dcm, dcm_a, dcm_aa = SM.poly1_alpha(sc, a0 + 9, ia, xa)
     cxq, czq, cmq = qx1 + qx2, qz1 + qz2, qm1 + qm2
-    cx = x_ + (lx - x0) + qhat * cxq
-    cz = z_ + (lz - z0) + qhat * czq
-    cm = cz * cg_arm + el * m_ + (lm - m0) + qhat * cmq + dcm + d_
+    cx, cz, cm = _build_up(x_, z_, m_, x0, z0, m0, lx, lz, lm, cxq, czq, cmq, dcm, d_, el, qhat, cg_arm)
     out[CX] = cx
     out[CZ] = cz
     out[CM] = cm
@@ -218,27 +242,14 @@ def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_de
         out[CZ_AE] = 0.0
         out[CM_AE] = 0.0
         return
-    cx_a = x_a + lx_a - x0_a + qhat * (qx1_a + qx2_a)
-    cz_a = z_a + lz_a - z0_a + qhat * (qz1_a + qz2_a)
-    cm_a = cz_a * cg_arm + el * m_a + lm_a - m0_a + qhat * (qm1_a + qm2_a) + dcm_a + d_a
-    cx_aa = x_aa + lx_aa - x0_aa + qhat * (qx1_aa + qx2_aa)
-    cz_aa = z_aa + lz_aa - z0_aa + qhat * (qz1_aa + qz2_aa)
-    cm_aa = cz_aa * cg_arm + el * m_aa + lm_aa - m0_aa + qhat * (qm1_aa + qm2_aa) + dcm_aa + d_aa
-    cm_e = z_e * cg_arm + el * m_e + el_e * m_ + d_e
-    cm_ee = z_ee * cg_arm + el * m_ee + 2.0 * el_e * m_e + el_ee * m_ + d_ee
+    cx_a, cz_a, cm_a = _build_up(x_a, z_a, m_a, x0_a, z0_a, m0_a, lx_a, lz_a, lm_a, qx1_a + qx2_a, qz1_a + qz2_a,
+                                 qm1_a + qm2_a, dcm_a, d_a, el, qhat, cg_arm)
+    cx_aa, cz_aa, cm_aa = _build_up(x_aa, z_aa, m_aa, x0_aa, z0_aa, m0_aa, lx_aa, lz_aa, lm_aa, qx1_aa + qx2_aa,
+                                    qz1_aa + qz2_aa, qm1_aa + qm2_aa, dcm_aa, d_aa, el, qhat, cg_arm)
+    cx_e, cz_e, cm_e, cx_ee, cz_ee, cm_ee = _eta_partials(x_e, z_e, m_, m_e, x_ee, z_ee, m_ee, el, el_e, el_ee,
+                                                          d_e, d_ee, cg_arm)
     cm_ae = z_ae * cg_arm + el * m_ae + el_e * m_a + d_ae
-    out[CX_A] = cx_a * _D
-    out[CZ_A] = cz_a * _D
-    out[CM_A] = cm_a * _D
-    out[CX_E] = x_e * _D
-    out[CZ_E] = z_e * _D
-    out[CM_E] = cm_e * _D
-    out[CX_AA] = cx_aa * _D2
-    out[CZ_AA] = cz_aa * _D2
-    out[CM_AA] = cm_aa * _D2
-    out[CX_EE] = x_ee * _D2
-    out[CZ_EE] = z_ee * _D2
-    out[CM_EE] = cm_ee * _D2
+    _store_partials(out, cx_a, cz_a, cm_a, cx_e, cz_e, cm_e, cx_aa, cz_aa, cm_aa, cx_ee, cz_ee, cm_ee)
     out[CX_AE] = x_ae * _D2
     out[CZ_AE] = z_ae * _D2
     out[CM_AE] = cm_ae * _D2
