@@ -92,3 +92,14 @@ def test_metrics_on_a_step_response():
     sat = compute(ctx, "saturation_time", None, {"actuator": "elevator", "kind": "rate"})
     assert sat >= 0.0
     assert compute(ctx, "completed", None, {}) is True
+
+
+def test_cases_ship_with_the_package():
+    """A non-editable install finds the cases through f16verify/_cases (a link to cases/)."""
+    from pathlib import Path
+
+    import f16verify
+    from f16verify.verify.cases import case_dir
+
+    packaged = Path(f16verify.__file__).parent / "_cases"
+    assert sorted(p.name for p in packaged.glob("*.toml")) == sorted(p.name for p in case_dir().glob("*.toml"))

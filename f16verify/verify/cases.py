@@ -295,9 +295,13 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
 
 
 def case_dir() -> Path:
-    """The shipped ``cases/`` folder (next to the package in a checkout)."""
-    here = Path(__file__).resolve().parents[2] / "cases"
-    return here
+    """The shipped cases: ``cases/`` beside the package in a checkout, else the copy installed
+    with the package (``f16verify/_cases``, a link to ``cases/`` in the source tree)."""
+    pkg = Path(__file__).resolve().parents[1]
+    checkout = pkg.parent / "cases"
+    if checkout.is_dir() and (pkg.parent / "pyproject.toml").is_file():
+        return checkout
+    return pkg / "_cases"
 
 
 SECTION_ORDER = ("Plant (thesis ch. 2)", "Actuators (thesis §2.2)", "Inversion (thesis ch. 3)",
