@@ -127,7 +127,7 @@ def list_cases(folder: Optional[Path] = typer.Option(None, help="case folder (de
 def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case files"),
         out: Path = typer.Option(Path("reports/latest"), help="output folder"),
         pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
-        jobs: int = typer.Option(1, help="parallel worker processes")) -> None:
+        jobs: int = typer.Option(1, min=1, help="parallel worker processes")) -> None:
     """Run the given cases and write their report."""
     from .verify.cases import resolve
 
@@ -141,7 +141,7 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
 @app.command("run-all")
 def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder"),
             pdf: bool = typer.Option(True, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
-            jobs: int = typer.Option(0, help="parallel worker processes (0: up to 2)"),
+            jobs: int = typer.Option(0, min=0, help="parallel worker processes (0: up to 2)"),
             folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
     """Run every verification case and write the HTML/PDF/JUnit/JSON report."""
     from .verify.cases import discover
@@ -180,11 +180,23 @@ _register_subcommands()
 
 
 def main() -> None:
+    """Console entry point: usage errors and expected failures as one line on stderr, exit 2."""
     try:
-        app()
+        code = app(standalone_mode=False)
     except F16VerifyError as exc:  # anything a command did not translate itself
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
+    except Exception as exc:
+        # click's usage errors (unknown option or command, bad value); recognised by their
+        # interface because typer >= 0.16 vendors click under another module name
+        if callable(getattr(exc, "format_message", None)) and getattr(exc, "exit_code", None) == 2:
+            typer.echo(f"error: {exc.format_message()}", err=True)
+            sys.exit(2)
+        if type(exc).__name__ == "Abort":
+            typer.echo("aborted", err=True)
+            sys.exit(130)
+        raise
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":

@@ -117,3 +117,18 @@ def test_two_runs_identical_apart_from_timestamps(small_run, tmp_path):
     assert _strip_times(a) == _strip_times(b)
     for name in ("T-ACT-2/timeseries.csv", "TAB-04/region_V1.svg"):
         assert (out / "cases" / name).read_bytes() == (tmp_path / "again" / "cases" / name).read_bytes()
+
+
+def test_console_script_usage_errors_are_one_line():
+    """The installed entry point (not CliRunner): click usage errors become one line, exit 2."""
+    import subprocess
+    import sys
+
+    for args, words in ((["trim", "--speed", "abc"], "--speed"), (["nosuch"], "No such command"),
+                        (["run-all", "--jobs", "-1"], "--jobs")):
+        p = subprocess.run([sys.executable, "-c", "from f16verify.cli import main; main()", *args],
+                           capture_output=True, text=True, env={"CI": "1", "PATH": "/usr/bin:/bin"})
+        assert p.returncode == 2, (args, p.stderr)
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], p.stderr
+        assert "Traceback" not in p.stderr
