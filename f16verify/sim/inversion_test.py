@@ -45,6 +45,7 @@ from ..plant import envelope as E
 from ..plant.aircraft import F16
 from ..plant.trim import trim
 from .options import check_inversion_options, onboard_model
+from .rk4 import STAGE_C, combine, stage_state
 from .result import COMPLETED, STOPPED, SimulationResult
 from .signals import Signal
 
@@ -57,27 +58,17 @@ RATE_IMPLICIT, RATE_NONE, RATE_DIFFERENCE = 0, 1, 2
 
 
 @njit
-def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, k1, k2, k3, k4, tmp):
-    st, bad = AC.state_derivative(x, eta, dth, p, tabs, eng, surface, work, k1)
+def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, kk, tmp):
+    """One RK4 step of the plant alone with the inputs held (the memory-block sample)."""
+    st, bad = AC.state_derivative(x, eta, dth, p, tabs, eng, surface, work, kk[0])
     if st != E.OK:
         return st, bad
-    for i in range(x.shape[0]):
-        tmp[i] = x[i] + 0.5 * h * k1[i]
-    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, k2)
-    if st != E.OK:
-        return st, bad
-    for i in range(x.shape[0]):
-        tmp[i] = x[i] + 0.5 * h * k2[i]
-    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, k3)
-    if st != E.OK:
-        return st, bad
-    for i in range(x.shape[0]):
-        tmp[i] = x[i] + h * k3[i]
-    st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, k4)
-    if st != E.OK:
-        return st, bad
-    for i in range(x.shape[0]):
-        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    for stage in range(3):
+        stage_state(x, kk[stage], STAGE_C[stage], h, tmp)
+        st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, kk[stage + 1])
+        if st != E.OK:
+            return st, bad
+    combine(x, kk, h)
     return E.OK, 0.0
 
 
@@ -93,7 +84,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
     x = x0.copy()
     q_ob, q_pl = np.zeros(AC.N_Q), np.zeros(AC.N_Q)
     work = np.zeros(AC.N_Q)
-    k1, k2, k3, k4, tmp = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
+    kk, tmp = np.empty((4, 6)), np.empty(6)
     eta_1, eta_2, eta_3 = u0[0], u0[0], u0[0]  # eta_{k-1}, eta_{k-2}, eta_{k-3}
     dth_1 = u0[1]
     for k in range(n):
@@ -151,7 +142,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
         row[J_GAMMA], row[J_NZ], row[J_DE], row[J_DTH] = q_pl[AC.Q_GAMMA], q_pl[AC.Q_NZ], eta_k, dth_k
         row[J_QDOT], row[J_VDOT] = q_pl[AC.Q_QDOT], q_pl[AC.Q_VDOT]
         row[J_FLAG] = 0.0 if ok else 1.0
-        st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, work, k1, k2, k3, k4, tmp)
+        st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, work, kk, tmp)
         if st != E.OK:
             status[0], status[1], status[2] = st, bad, (k + 1) * hs
             return k

@@ -19,6 +19,7 @@ from ..fcs.controller import N_SLOT_LOG, controller_stage
 from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.actuators import A_UMAX, A_UMIN, actuator_clamp, actuator_derivative, effective_rate
+from .rk4 import STAGE_C, combine, stage_state
 
 I_ETA, I_ETA_RATE, I_DTH, I_DTH_RATE = 6, 7, 8, 9
 I_CTRL = 10
@@ -104,7 +105,7 @@ def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob
     """
     nx = x0.shape[0]
     xs = x0.copy()
-    k1, k2, k3, k4 = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
+    kk = np.empty((4, nx))  # the four stage derivatives
     tmp = np.empty(nx)
     qv_ob, qv_pl = np.zeros(AC.N_Q), np.zeros(AC.N_Q)
     y = np.zeros(3)
@@ -116,7 +117,7 @@ def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob
         t = k * dt
         st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(
             xs, cmds[k, 0], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
-            eta_prev, qv_ob, qv_pl, y, slog, k1)
+            eta_prev, qv_ob, qv_pl, y, slog, kk[0])
         if st != E.OK:
             status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t
             return k - 1
@@ -126,31 +127,17 @@ def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob
         if k == n_steps:
             break
         eta_prev = eta_cmd
-        for i in range(nx):
-            tmp[i] = xs[i] + 0.5 * dt * k1[i]
-        st, bad, eta_prev, _, _ = closed_loop_derivative(
-            tmp, cmds[k, 1], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
-            eta_prev, qv_ob, qv_pl, y, dummy, k2)
-        if st == E.OK:
-            for i in range(nx):
-                tmp[i] = xs[i] + 0.5 * dt * k2[i]
+        for stage in range(3):  # stages 2-4; commands at t_k + dt/2 (twice) and t_k + dt
+            stage_state(xs, kk[stage], STAGE_C[stage], dt, tmp)
             st, bad, eta_prev, _, _ = closed_loop_derivative(
-                tmp, cmds[k, 1], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
-                eta_prev, qv_ob, qv_pl, y, dummy, k3)
-        if st == E.OK:
-            for i in range(nx):
-                tmp[i] = xs[i] + dt * k3[i]
-            st, bad, eta_prev, _, _ = closed_loop_derivative(
-                tmp, cmds[k, 2], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
-                eta_prev, qv_ob, qv_pl, y, dummy, k4)
-        if st != E.OK:
-            status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t + dt
-            return k
-        for i in range(nx):
-            xs[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            if not math.isfinite(xs[i]):
-                status[S_CODE], status[S_VALUE], status[S_TIME] = E.NOT_FINITE, math.nan, t + dt
+                tmp, cmds[k, 1 if stage < 2 else 2], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode,
+                plant_mode, inv_method, hold, eta_prev, qv_ob, qv_pl, y, dummy, kk[stage + 1])
+            if st != E.OK:
+                status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t + dt
                 return k
+        if not combine(xs, kk, dt):
+            status[S_CODE], status[S_VALUE], status[S_TIME] = E.NOT_FINITE, math.nan, t + dt
+            return k
         xs[I_ETA], xs[I_ETA_RATE] = actuator_clamp(xs[I_ETA], xs[I_ETA_RATE], act_e)
         xs[I_DTH], xs[I_DTH_RATE] = actuator_clamp(xs[I_DTH], xs[I_DTH_RATE], act_t)
     return n_steps
