@@ -86,16 +86,18 @@ def save_figure(fig, path: str | Path) -> None:
 
 
 def region_figure(loop_id: str = "q1", boundary: str = "imag", path: str | Path | None = None, *,
-                  params=None, **region_kw) -> str:
+                  params=None, region: RegionMap | None = None, **region_kw) -> str:
     """Redraw of Fig. 33 for any loop/Γ: returns SVG text, optionally writes ``path`` (.svg/.png).
 
-    ``params`` and ``region_kw`` are passed to :func:`.loop_regions.loop_region`.
+    ``params`` and ``region_kw`` are passed to :func:`.loop_regions.loop_region`; a ``region``
+    already mapped by the caller is drawn as it is.
     """
     from .loop_regions import loop_region
 
     if path is not None and Path(path).suffix.lower() not in (".svg", ".png"):
         raise UsageError(f"plot file must end in .svg or .png, not {Path(path).name!r}")
-    region = loop_region(loop_id, boundary, params, **region_kw)
+    if region is None:
+        region = loop_region(loop_id, boundary, params, **region_kw)
     fig = plot_region(region, f"{loop_id}: Γ-admissible region ({region.boundary}); cf. thesis Fig. 33")
     if path is not None:
         save_figure(fig, path)
