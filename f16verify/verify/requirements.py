@@ -1,12 +1,11 @@
-"""The requirement ids of spec Sec. 10 (shipped in ``data/requirements.json``)."""
+"""The requirement ids a case may name (spec Sec. 10 and the extension ids of Sec. 12)."""
 from __future__ import annotations
 
-import json
 from functools import lru_cache
-from importlib import resources
+
+from ..report.registry import requirements
 
 
 @lru_cache(maxsize=None)
 def requirement_ids() -> frozenset[str]:
-    data = json.loads(resources.files("f16verify").joinpath("data", "requirements.json").read_text(encoding="utf-8"))
-    return frozenset(r["id"] for r in data["requirements"])
+    return frozenset(r["id"] for r in requirements())
