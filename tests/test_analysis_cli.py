@@ -99,10 +99,46 @@ def test_repeated_call_is_served_from_the_memo(app, tmp_path, monkeypatch):
     assert len(files) == 1
     # a tampered memo entry is what the second call prints: proof that it did not recompute
     data = json.loads(files[0].read_text())
-    data[0]["gains"]["Kp"] = 123.0
+    data["gains"]["Kp"] = 123.0
     files[0].write_text(json.dumps(data))
     second = run(app, "--loop", "theta1", "--json")
     assert json.loads(second[1])["gains"]["Kp"] == 123.0
     assert json.loads(first[1])["gains"]["Kp"] == 5.0
     # another argument set is another key
     assert cache.key({"loop": "theta1"}) != cache.key({"loop": "theta2"})
+
+
+def test_stability_case_leaves_the_command_answer_in_the_memo(app, tmp_path, monkeypatch):
+    """run-all's stability cases store what `stability --loop X` would compute (same JSON)."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    from f16verify.analysis import command
+    from f16verify.verify.cases import case_dir, load_case
+    from f16verify.verify.procedures import PROCEDURES
+
+    PROCEDURES["stability"](load_case(case_dir() / "TAB-04.toml"))  # V1
+    assert len(list((tmp_path / "f16verify" / "stability").glob("*.json"))) == 1
+
+    def no_analysis(*_args, **_kwargs):
+        raise AssertionError("analysed although the case stored the result")
+
+    with monkeypatch.context() as m:
+        m.setattr(command, "_analyse", no_analysis)
+        code, from_memo, _ = run(app, "--loop", "V1", "--json")
+    assert code == 0
+    monkeypatch.setenv("F16VERIFY_NO_CACHE", "1")
+    code, fresh, _ = run(app, "--loop", "V1", "--json")
+    assert code == 0 and json.loads(from_memo) == json.loads(fresh)
+    assert json.loads(fresh)["region"]["inside"] is True
+
+
+def test_loop_all_uses_the_per_loop_memo(app, tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    from f16verify.analysis import cache
+
+    single = json.loads(run(app, "--loop", "theta2", "--json", "--no-region")[1])
+    entry = tmp_path / "f16verify" / "stability" / f"{cache.command_key('theta2', no_region=True)}.json"
+    tampered = dict(single, note="from the memo")
+    entry.write_text(json.dumps(tampered))
+    everything = json.loads(run(app, "--loop", "all", "--json", "--no-region")[1])
+    assert [r["loop"] for r in everything][:4] == ["q1", "V1", "theta1", "theta2"]
+    assert everything[3]["note"] == "from the memo"

@@ -19,7 +19,7 @@ differ from the printed ones).
 """
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from .inconsistencies import expected
 from .linear_models import GAIN_NAMES, RD2_INTEGRATOR, zeros_poles
 from .pole_tables import as_pairs, compare, fmt_list, published_entry
 from .variants import Variant, loop_variants
+
+if TYPE_CHECKING:
+    from .parameter_space import RegionMap
 
 
 def _custom(loop_id: str, gains: Mapping[str, float] | None, rm: Sequence[float] | None) -> bool:
@@ -107,7 +110,7 @@ def _cross_reference(rows: list[dict]) -> None:
 def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | str | None = None,
                  rd2_integrator_on: str = "de", *, gains: Mapping[str, float] | None = None,
                  rm_coefficients: Sequence[float] | None = None, actuators: Sequence[Actuator] | None = None,
-                 region: bool = True) -> dict:
+                 region: bool | RegionMap = True) -> dict:
     """Linear analysis of one loop: pole table of every situation/variant and the Γ-region.
 
     ``boundary``: Γ spec (see :mod:`.gamma_regions`); ``params``: two gain names for the
@@ -116,7 +119,8 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
     loops); ``gains``/``rm_coefficients``: override or supply gains and reference model (required
     for gamma3, nz2); ``actuators``: several actuator models intersect the region (the pole
     table then uses the nominal actuator; a single non-nominal one is used for the table too,
-    without table comparison).
+    without table comparison); ``region``: False for the pole table only, or a
+    :class:`RegionMap` already mapped with the same arguments (saves mapping it twice).
     Raises :class:`UsageError` for unknown loops, malformed options, missing gains.
     """
     spec = _loop(loop_id)
@@ -137,10 +141,12 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
     out = {"loop": loop_id, "table": spec.table, "relative_degree": spec.relative_degree,
            "actuator": model.actuator.name, "gains": model.gain_dict,
            "reference_model": list(model.rm_coefficients), "situations": rows, "region": None}
-    if region:
+    if region is True:
         from .loop_regions import loop_region
 
-        out["region"] = loop_region(loop_id, boundary, params, gains=gains, rm_coefficients=rm_coefficients,
-                                    actuators=actuators, rd2_integrator_on=rd2_integrator_on).to_dict()
+        region = loop_region(loop_id, boundary, params, gains=gains, rm_coefficients=rm_coefficients,
+                             actuators=actuators, rd2_integrator_on=rd2_integrator_on)
+    if region:
+        out["region"] = region.to_dict()
         out["region"]["rd2_integrator_on"] = rd2_integrator_on if spec.relative_degree == 2 else None
     return out

@@ -1,20 +1,30 @@
-"""Disk memo of ``stability`` command results (so a repeated call needs no python-control import).
+"""Disk memo of ``stability`` results, one entry per loop and argument set.
 
-python-control costs ~1.2 s to import on a 2-core machine, several times the analysis of one loop.
-Results are stored under ``~/.cache/f16verify/stability/`` keyed on the command's arguments and
-a hash of every source and data file the analysis reads, so an edit of the code, the published
-tables or the designed gains invalidates them.  ``F16VERIFY_NO_CACHE=1`` disables the memo.
+Importing python-control costs ~1.1-1.3 s on a 2-core machine (it pulls in scipy.signal and
+matplotlib.pyplot), several times the analysis of one loop (0.13-0.29 s).  A call whose result
+is in the memo needs neither, and answers in ~0.3 s.  The stability cases of ``run-all`` store
+the default-argument result of every loop they analyse (:func:`remember`), so after a run-all
+``f16verify stability --loop X`` is served from the memo even the first time it is called.
+
+Entries live under ``~/.cache/f16verify/stability/`` (``XDG_CACHE_HOME`` honoured), keyed on
+the arguments, the versions of the numerical libraries and a hash of every source and data
+file the analysis reads: an edit of the code, the published tables or the designed gains, or
+an upgraded python-control, gives new keys.  ``F16VERIFY_NO_CACHE=1`` disables the memo.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+from functools import lru_cache
+from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 _PKG = Path(__file__).resolve().parents[1]
 _SOURCES = ("analysis/*.py", "fcs/*.py", "plant/actuators.py", "data/*.json", "verify/checks.py", "errors.py")
+_LIBRARIES = ("control", "numpy", "scipy")
+MAX_ENTRIES = 500  # the oldest entries beyond this are deleted when a new one is stored
 
 
 def _folder() -> Path:
@@ -22,13 +32,34 @@ def _folder() -> Path:
     return Path(base) / "f16verify" / "stability"
 
 
-def key(arguments: dict[str, Any]) -> str:
-    h = hashlib.sha256(json.dumps(arguments, sort_keys=True).encode())
+@lru_cache(maxsize=1)
+def _code_hash() -> bytes:
+    h = hashlib.sha256()
+    for lib in _LIBRARIES:
+        try:
+            h.update(f"{lib}={metadata.version(lib)}".encode())
+        except metadata.PackageNotFoundError:  # pragma: no cover - a declared dependency
+            h.update(lib.encode())
     for pattern in _SOURCES:
         for f in sorted(_PKG.glob(pattern)):
             h.update(f.name.encode())
             h.update(f.read_bytes())
+    return h.digest()
+
+
+def key(arguments: dict[str, Any]) -> str:
+    h = hashlib.sha256(json.dumps(arguments, sort_keys=True).encode())
+    h.update(_code_hash())
     return h.hexdigest()[:24]
+
+
+def command_key(loop: str, boundary: str = "imag", params: str | None = None, gains: dict | None = None,
+                rm: Sequence[float] | None = None, rd2: str = "de", w0: Sequence[float] | None = None,
+                no_region: bool = False) -> str:
+    """The key of one loop's ``stability`` result; the defaults are the command's defaults."""
+    return key({"loop": loop, "boundary": boundary, "params": params, "gains": gains,
+                "rm": None if rm is None else list(rm), "rd2": rd2, "w0": None if w0 is None else list(w0),
+                "no_region": no_region})
 
 
 def enabled() -> bool:
@@ -54,5 +85,25 @@ def store(k: str, value: Any) -> None:
         tmp = folder / f"{k}.json.tmp{os.getpid()}"
         tmp.write_text(json.dumps(value))
         tmp.replace(folder / f"{k}.json")
+        _prune(folder)
     except OSError:  # a read-only home must not break the command
         pass
+
+
+def remember(loop: str, result: dict) -> None:
+    """Store ``result`` (an ``analyse_loop`` result for the default arguments) as the command's answer."""
+    store(command_key(loop), plain(result))
+
+
+def plain(value: Any) -> Any:
+    """``value`` as the JSON types a memo hit returns (tuples become lists)."""
+    return json.loads(json.dumps(value))
+
+
+def _prune(folder: Path) -> None:
+    entries = list(folder.glob("*.json"))
+    if len(entries) <= MAX_ENTRIES:
+        return
+    entries.sort(key=lambda f: f.stat().st_mtime)
+    for f in entries[: len(entries) - MAX_ENTRIES]:
+        f.unlink(missing_ok=True)

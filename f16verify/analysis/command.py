@@ -164,14 +164,7 @@ def register(app: typer.Typer) -> None:
         if plot and not plot.lower().endswith((".svg", ".png")):
             _fail(f"--plot file must end in .svg or .png, not {plot!r}")
 
-        from . import cache
-
-        memo_key = cache.key({"loop": loop, "boundary": boundary, "params": params, "gains": g, "rm": rm_c,
-                              "rd2": rd2_integrator, "w0": w0s, "no_region": no_region})
-        results = None if plot else cache.load(memo_key)
-        if results is None:
-            results = _analyse(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot)
-            cache.store(memo_key, results)
+        results = _results(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot)
         if as_json:
             typer.echo(json.dumps(results if loop == "all" else results[0]))
             return
@@ -185,41 +178,53 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"region figure written to {plot}")
 
 
-def _analyse(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot) -> list[dict]:
-    """Run the analysis of the requested loop(s) (imports python-control)."""
-    from dataclasses import replace
-
-    from ..errors import F16VerifyError
+def _results(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot) -> list[dict]:
+    """The result of every requested loop: from the memo where it is there, else analysed and stored."""
     from ..fcs.loops import LOOP_IDS
     from ..fcs.loops import loop as get_loop
-    from .api import analyse_loop
-    from .linear_models import actuator_of
+    from . import cache
 
     results = []
     for lid in (LOOP_IDS if loop == "all" else [loop]):
         spec = get_loop(lid)
-        if loop != "all" and spec.gains is None and not (g and rm_c):
-            from .linear_models import GAIN_NAMES
+        if spec.gains is None and not (g and rm_c):
+            if loop != "all":
+                from .linear_models import GAIN_NAMES
 
-            example = ",".join(f"{n}=.." for n in GAIN_NAMES[spec.relative_degree])
-            rms = ",".join(f"a{i}" for i in range(spec.relative_degree))
-            _fail(f"loop {lid} has no published gains (thesis §{spec.thesis_section}, not designed); "
-                  f"give them with --gains {example} and --rm {rms}")
-        if loop == "all" and spec.gains is None:
+                example = ",".join(f"{n}=.." for n in GAIN_NAMES[spec.relative_degree])
+                rms = ",".join(f"a{i}" for i in range(spec.relative_degree))
+                _fail(f"loop {lid} has no published gains (thesis §{spec.thesis_section}, not designed); "
+                      f"give them with --gains {example} and --rm {rms}")
             results.append({"loop": lid, "gains": None, "situations": [], "region": None,
                             "note": f"no published gains (thesis §{spec.thesis_section}); "
                                     f"run --loop {lid} --gains ... --rm ..."})
             continue
-        try:
-            acts = [replace(actuator_of(lid), w0=w) for w in w0s] if w0s else None
-            res = analyse_loop(lid, boundary, params, rd2_integrator, gains=g, rm_coefficients=rm_c,
-                               actuators=acts, region=not no_region)
-            if plot:
-                from .figures import region_figure
-
-                region_figure(lid, boundary, plot, params=params, gains=g, rm_coefficients=rm_c,
-                              actuators=acts, rd2_integrator_on=rd2_integrator)
-        except F16VerifyError as exc:
-            _fail(str(exc))
+        k = cache.command_key(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region)
+        res = None if plot else cache.load(k)
+        if res is None:
+            res = cache.plain(_analyse(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot))
+            cache.store(k, res)
         results.append(res)
-    return json.loads(json.dumps(results))  # plain JSON values, as a cache hit returns them
+    return results
+
+
+def _analyse(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot) -> dict:
+    """Analyse one loop (imports python-control) and draw its region figure if asked."""
+    from dataclasses import replace
+
+    from ..errors import F16VerifyError
+    from .api import analyse_loop
+    from .linear_models import actuator_of
+
+    try:
+        acts = [replace(actuator_of(lid), w0=w) for w in w0s] if w0s else None
+        res = analyse_loop(lid, boundary, params, rd2_integrator, gains=g, rm_coefficients=rm_c,
+                           actuators=acts, region=not no_region)
+        if plot:
+            from .figures import region_figure
+
+            region_figure(lid, boundary, plot, params=params, gains=g, rm_coefficients=rm_c,
+                          actuators=acts, rd2_integrator_on=rd2_integrator)
+    except F16VerifyError as exc:
+        _fail(str(exc))
+    return res

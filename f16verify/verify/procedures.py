@@ -212,7 +212,7 @@ def actuator_random(case) -> ProcedureResult:
 @procedure
 def stability(case) -> ProcedureResult:
     """Tables 3-11, Fig. 33 and the parameter-space requirements (spec 10.4-10.5), by the analysis package."""
-    from ..analysis import analyse_loop, loop_region, region_figure
+    from ..analysis import analyse_loop, cache, loop_region, region_figure
     from . import plots  # noqa: F401 - deterministic SVG settings before any figure is drawn
 
     loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.table is not None]
@@ -220,7 +220,13 @@ def stability(case) -> ProcedureResult:
     checks = [copy.deepcopy(c) for c in _stability_checks() if c.requirement in wanted]
     tables, figures = [], []
     for lid in loops:
-        res = analyse_loop(lid, region=False)  # the region is mapped once, below, for figure and caption
+        try:
+            region, region_error = loop_region(lid), None
+        except Exception as exc:  # a region failure must not hide the tables
+            region, region_error = None, exc
+        res = analyse_loop(lid, region=region or False)  # the region mapped once, for result, figure and caption
+        if region is not None:
+            cache.remember(lid, res)  # `f16verify stability --loop <lid>` is then answered from the memo
         rows = []
         for s in res["situations"]:
             pub = s["published"]
@@ -231,15 +237,17 @@ def stability(case) -> ProcedureResult:
         tables.append({"title": f"{lid}: zeros and poles, computed vs published (Table {res.get('table')})",
                        "columns": ["situation", "variant", "zeros", "poles", "published zeros", "published poles",
                                    "agrees", "note"], "rows": rows})
+        if region is None:
+            tables.append({"title": f"{lid}: region not mapped", "columns": ["reason"], "rows": [[str(region_error)]]})
+            continue
         try:
-            region = loop_region(lid)
             svg = region_figure(lid, region=region)
-            margin = region.margin
-            figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the "
-                            f"({', '.join(region.params)}) plane, design point marked "
-                            f"(margin {'n/a' if margin is None else format(margin, '.3g')})"))
         except Exception as exc:  # a figure failure must not hide the tables
             tables.append({"title": f"{lid}: region figure not drawn", "columns": ["reason"], "rows": [[str(exc)]]})
+            continue
+        margin = region.margin
+        figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the ({', '.join(region.params)}) "
+                        f"plane, design point marked (margin {'n/a' if margin is None else format(margin, '.3g')})"))
     return ProcedureResult(checks=checks, tables=tables, figures=figures)
 
 
