@@ -125,7 +125,8 @@ def list_cases(folder: Optional[Path] = typer.Option(None, help="case folder (de
 
 @app.command()
 def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case files"),
-        out: Path = typer.Option(Path("reports/latest"), help="output folder"),
+        out: Path = typer.Option(Path("reports/run"), help="output folder (not run-all's, so that one case "
+                                                           "does not replace the full report)"),
         pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
         jobs: int = typer.Option(1, min=1, help="parallel worker processes")) -> None:
     """Run the given cases and write their report."""

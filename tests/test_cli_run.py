@@ -132,3 +132,15 @@ def test_console_script_usage_errors_are_one_line():
         lines = p.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], p.stderr
         assert "Traceback" not in p.stderr
+
+
+def test_run_without_out_leaves_the_run_all_report(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    latest = tmp_path / "reports" / "latest"
+    latest.mkdir(parents=True)
+    (latest / "results.json").write_text('{"earlier": true}')
+    code, text = invoke("run", "PLT-ATM")
+    assert code == 0, text
+    assert (latest / "results.json").read_text() == '{"earlier": true}'
+    doc = json.loads((tmp_path / "reports" / "run" / "results.json").read_text())
+    assert [c["id"] for c in doc["cases"]] == ["PLT-ATM"]
