@@ -187,6 +187,13 @@ def state_derivative(x, eta, dth, p, tabs, eng, surface, work, dx):
     status, bad = evaluate(x, eta, dth, 0.0, p, tabs, eng, False, surface, work)
     if status != E.OK:
         return status, bad
+    equations_of_motion(x, work, dx)
+    return E.OK, 0.0
+
+
+@njit
+def equations_of_motion(x, work, dx):
+    """State derivative (2.34)-(2.39) into ``dx`` from an :func:`evaluate` result ``work``."""
     v, gamma = x[IV], work[Q_GAMMA]
     dx[IV] = work[Q_VDOT]
     dx[IALPHA] = work[Q_ADOT]
@@ -194,7 +201,6 @@ def state_derivative(x, eta, dth, p, tabs, eng, surface, work, dx):
     dx[ITHETA] = x[IQ]  # (2.37)
     dx[IX] = v * math.cos(gamma)  # (2.38)
     dx[IH] = v * math.sin(gamma)  # (2.39), R-06
-    return E.OK, 0.0
 
 
 SURFACES = {"multilinear": A.GRADIENT, "smooth": A.SMOOTH}

@@ -63,16 +63,11 @@ def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, t
     # (4) actuators
     dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd, act_e)
     dx[I_DTH], dx[I_DTH_RATE] = actuator_derivative(dth, xs[I_DTH_RATE], dth_cmd, act_t)
-    # (5) plant ("truth")
+    # (5) plant ("truth"): equations of motion (2.34)-(2.39)
     st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, p_pl, tabs_pl, eng, False, plant_mode, qv_pl)
     if st != E.OK:
         return st, bad, eta_cmd, dth_cmd, ok
-    dx[AC.IV] = qv_pl[AC.Q_VDOT]
-    dx[AC.IALPHA] = qv_pl[AC.Q_ADOT]
-    dx[AC.IQ] = qv_pl[AC.Q_QDOT]
-    dx[AC.ITHETA] = xs[AC.IQ]
-    dx[AC.IX] = xs[AC.IV] * math.cos(qv_pl[AC.Q_GAMMA])
-    dx[AC.IH] = xs[AC.IV] * math.sin(qv_pl[AC.Q_GAMMA])
+    AC.equations_of_motion(plant_x, qv_pl, dx)
     return E.OK, 0.0, eta_cmd, dth_cmd, ok
 
 
