@@ -1,6 +1,6 @@
 """Multilinear table interpolation for the compiled kernels.
 
-``cell`` locates a query in a strictly increasing breakpoint vector; the lookups take
+``cell_n`` locates a query in a strictly increasing breakpoint vector; the lookups take
 (index, weight) pairs so that one cell search serves every table on the same grid
 (all beta = 0 tables share the alpha breakpoints).  At a breakpoint the value equals
 the table entry exactly (weight 0 or 1).  A query outside the grid is clamped to the
@@ -13,18 +13,13 @@ from .._jit import njit
 
 
 @njit
-def cell(grid, x):
-    """Return ``(i, w)`` with ``grid[i] <= x <= grid[i+1]`` and ``w`` in [0, 1].
+def cell_n(grid, n, x):
+    """Return ``(i, w)`` with ``grid[i] <= x <= grid[i+1]`` and ``w`` in [0, 1], on the first ``n``
+    entries of ``grid`` (rows of a padded grid array).
 
     The right-hand cell is chosen at an interior breakpoint (the slope used by the
     ``exact`` derivative mode is then that of the cell above the breakpoint).
     """
-    return cell_n(grid, grid.shape[0], x)
-
-
-@njit
-def cell_n(grid, n, x):
-    """:func:`cell` on the first ``n`` entries of ``grid`` (rows of a padded grid array)."""
     if x <= grid[0]:
         return 0, 0.0
     if x >= grid[n - 1]:
@@ -37,38 +32,6 @@ def cell_n(grid, n, x):
         else:
             hi = mid
     return lo, (x - grid[lo]) / (grid[lo + 1] - grid[lo])
-
-
-@njit
-def lin1(table, i, w):
-    """Linear interpolation of a 1-D table in cell ``i`` with weight ``w``."""
-    return table[i] + w * (table[i + 1] - table[i])
-
-
-@njit
-def slope1(table, grid, i):
-    """Slope of the 1-D interpolant in cell ``i`` (per grid unit)."""
-    return (table[i + 1] - table[i]) / (grid[i + 1] - grid[i])
-
-
-@njit
-def bilin(table, i, wi, j, wj):
-    """Bilinear interpolation of a 2-D table."""
-    a = table[i, j] + wj * (table[i, j + 1] - table[i, j])
-    b = table[i + 1, j] + wj * (table[i + 1, j + 1] - table[i + 1, j])
-    return a + wi * (b - a)
-
-
-@njit
-def bilin_slopes(table, gi, gj, i, wi, j, wj):
-    """Partial derivatives of the bilinear interpolant along both axes (per grid unit)."""
-    di = ((1.0 - wj) * (table[i + 1, j] - table[i, j]) + wj * (table[i + 1, j + 1] - table[i, j + 1])) / (
-        gi[i + 1] - gi[i]
-    )
-    dj = ((1.0 - wi) * (table[i, j + 1] - table[i, j]) + wi * (table[i + 1, j + 1] - table[i + 1, j])) / (
-        gj[j + 1] - gj[j]
-    )
-    return di, dj
 
 
 @njit
