@@ -196,7 +196,12 @@ def main() -> None:
         if type(exc).__name__ == "Abort":
             typer.echo("aborted", err=True)
             sys.exit(130)
-        raise
+        if os.environ.get("F16VERIFY_TRACEBACK") == "1":
+            raise
+        # a defect of the tool, not of the input: still one line (the cases record their own failures)
+        typer.echo(f"error: internal error: {type(exc).__name__}: {exc} (F16VERIFY_TRACEBACK=1 shows where)",
+                   err=True)
+        sys.exit(2)
     sys.exit(code if isinstance(code, int) else 0)
 
 

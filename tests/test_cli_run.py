@@ -144,3 +144,76 @@ def test_run_without_out_leaves_the_run_all_report(tmp_path, monkeypatch):
     assert (latest / "results.json").read_text() == '{"earlier": true}'
     doc = json.loads((tmp_path / "reports" / "run" / "results.json").read_text())
     assert [c["id"] for c in doc["cases"]] == ["PLT-ATM"]
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda t: t.replace("duration = ", "# duration = ", 1), "runs[0].duration: missing required key (actuator cases need amplitude, duration)"),
+    (lambda t: t.replace('unit = "deg"', 'unit = "degrees"', 1), "unit: unknown unit 'degrees'"),
+    (lambda t: re.sub(r'comparator = "<="\nthreshold = [^\n]+', 'comparator = "in"\nthreshold = 2.0', t, count=1),
+     "comparator 'in' needs [low, high]"),
+    (lambda t: re.sub(r'threshold = [0-9.e-]+', 'threshold = "fast"', t, count=1), "needs a number, not 'fast'"),
+])
+def test_case_errors_found_when_loading(tmp_path, edit, words):
+    """Mistakes that would only surface while the case runs are reported when it is loaded."""
+    case = tmp_path / "edited.toml"
+    case.write_text(edit((CASES / "T-ACT-2.toml").read_text()))
+    assert case.read_text() != (CASES / "T-ACT-2.toml").read_text()
+    code, text = invoke("run", str(case), "--out", str(tmp_path / "o"))
+    assert code == 2 and "Traceback" not in text
+    assert words in text, text
+
+
+def test_case_file_that_is_not_utf8(tmp_path):
+    case = tmp_path / "latin.toml"
+    case.write_bytes((CASES / "PLT-ATM.toml").read_bytes().replace(b"title = \"", b"title = \"\xe9", 1))
+    code, text = invoke("run", str(case), "--out", str(tmp_path / "o"))
+    assert code == 2 and "latin.toml: not a UTF-8 text file" in text and "Traceback" not in text
+
+
+def test_a_case_that_crashes_while_running_keeps_the_others(tmp_path, monkeypatch):
+    from f16verify.verify import procedures
+
+    def broken(case):
+        return 1 / 0
+
+    monkeypatch.setitem(procedures.PROCEDURES, "broken", broken)
+    crash = tmp_path / "CRASH.toml"
+    crash.write_text((CASES / "PLT-ATM.toml").read_text().replace('id = "PLT-ATM"', 'id = "CRASH"')
+                     .replace('procedure = "atmosphere_model"', 'procedure = "broken"'))
+    assert 'procedure = "broken"' in crash.read_text()
+    code, text = invoke("run", "PLT-ATM", str(crash), "--out", str(tmp_path / "o"))
+    assert code == 1, text
+    doc = json.loads((tmp_path / "o" / "results.json").read_text())
+    by_id = {c["id"]: c for c in doc["cases"]}
+    assert by_id["PLT-ATM"]["verdict"] == "PASS"
+    assert by_id["CRASH"]["status"] == "error" and by_id["CRASH"]["verdict"] == "FAIL"
+    assert by_id["CRASH"]["reason"] == "ZeroDivisionError: division by zero"
+    assert all(k["verdict"] == "FAIL" for k in by_id["CRASH"]["checks"]) and by_id["CRASH"]["checks"]
+
+
+def test_a_case_the_runner_cannot_handle_is_an_error_line_and_a_failed_record(tmp_path, monkeypatch):
+    from f16verify.verify import suite
+
+    real = suite.run_case
+
+    def run_case(case, out):
+        if case.id == "T-ACT-2":
+            raise MemoryError("out of memory")
+        return real(case, out)
+
+    monkeypatch.setattr(suite, "run_case", run_case)
+    code, text = invoke("run", "PLT-ATM", "T-ACT-2", "--out", str(tmp_path / "o"))
+    assert code == 2 and "T-ACT-2.toml: MemoryError: out of memory" in text and "Traceback" not in text
+    doc = json.loads((tmp_path / "o" / "results.json").read_text())
+    assert [(c["id"], c["verdict"]) for c in doc["cases"]] == [("PLT-ATM", "PASS"), ("T-ACT-2", "FAIL")]
+
+
+def test_report_on_an_incomplete_results_document(small_run, tmp_path):
+    out, _, _ = small_run
+    doc = json.loads((out / "results.json").read_text())
+    del doc["cases"][1]["purpose"]
+    broken = tmp_path / "results.json"
+    broken.write_text(json.dumps(doc))
+    code, text = invoke("report", str(broken))
+    assert code == 2 and "Traceback" not in text
+    assert "cases[1] (T-ACT-2) lacks 'purpose'" in text

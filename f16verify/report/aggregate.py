@@ -20,6 +20,7 @@ from typing import Any
 
 from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS, VERDICTS
 
+SCHEMA = "f16verify-results/1"
 NOT_TESTED = "NOT TESTED"
 # higher = worse; used for "worst over" reductions
 SEVERITY = {INFO: 0, PASS: 1, DEVIATION: 2, FAIL: 3}

@@ -17,11 +17,10 @@ import jinja2
 from markupsafe import Markup
 
 from . import fmt, registry
-from .aggregate import NOT_TESTED, SEVERITY
+from .aggregate import NOT_TESTED, SCHEMA, SEVERITY
 from .svg import FigureError, load_svg
 from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS
 
-SCHEMA = "f16verify-results/1"
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
 VERDICT_ORDER = (FAIL, DEVIATION, PASS, INFO, NOT_TESTED)
@@ -30,6 +29,11 @@ VERDICT_SYMBOL = {PASS: "✓", FAIL: "✗", DEVIATION: "▲", INFO: "●", NOT_T
 _REGISTER_ID = re.compile(r"\b([AIR]-\d{2})\b")
 REQUIRED_KEYS = ("schema", "tool", "environment", "started", "wall_time_s", "summary", "requirements", "cases",
                  "findings")
+# what the template reads of each case and check record, with the type it expects
+CASE_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "status": str, "verdict": str, "checks": list,
+             "figures": list, "tables": list, "setup": dict, "requirements": list, "thesis_refs": list,
+             "findings": list}
+CHECK_KEYS = {"requirement": str, "name": str, "verdict": str, "comparator": str, "unit": str}
 
 
 def template_dir() -> Path:
@@ -54,6 +58,23 @@ def validate(doc: Mapping[str, Any]) -> None:
     missing = [k for k in REQUIRED_KEYS if k not in doc]
     if missing:
         raise ValueError("results document lacks " + ", ".join(missing))
+    if not isinstance(doc["cases"], list):
+        raise ValueError("'cases' is not a list")
+    for i, case in enumerate(doc["cases"]):
+        where = f"cases[{i}]" + (f" ({case.get('id')})" if isinstance(case, Mapping) and "id" in case else "")
+        _validate_record(case, CASE_KEYS, where)
+        for j, check in enumerate(case["checks"]):
+            _validate_record(check, CHECK_KEYS, f"{where}.checks[{j}]")
+
+
+def _validate_record(record: Any, keys: Mapping[str, type], where: str) -> None:
+    if not isinstance(record, Mapping):
+        raise ValueError(f"{where} is not an object")
+    for key, typ in keys.items():
+        if key not in record:
+            raise ValueError(f"{where} lacks {key!r}")
+        if not isinstance(record[key], typ):
+            raise ValueError(f"{where}.{key} is not a {typ.__name__}")
 
 
 def _slug(text: str) -> str:

@@ -36,6 +36,8 @@ SETUP_KEYS = {
 TOP_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "thesis_refs": list, "requirements": list,
             "assumptions": list, "findings": list, "section": str, "setup": dict, "runs": list, "checks": list}
 REQUIRED_TOP = ("id", "title", "kind", "purpose", "requirements", "setup", "checks")
+REQUIRED_SETUP = {"simulation": ("loops", "duration"), "inversion": ("loop", "nu", "sample_time", "duration"),
+                  "actuator": ("amplitude", "duration"), "analysis": ("procedure",)}
 CHECK_KEYS = {"requirement": str, "name": str, "metric": str, "run": str, "comparator": str, "threshold": object,
               "unit": str, "reference": object, "expected_deviation": str, "note": str, "params": dict}
 SIGNAL_EXTRA = {"unit": str, "relative": bool}
@@ -187,6 +189,10 @@ def _command_envelope(ctx: _Ctx, where: str, loop_id: str, sig: S.Signal, relati
 
 def _validate_setup(ctx: _Ctx, kind: str, where: str, setup: dict) -> dict:
     out = _check_keys(ctx, where, setup, SETUP_KEYS[kind])
+    for key in REQUIRED_SETUP[kind]:
+        if key not in out:
+            raise ctx.error(f"{where}.{key}", f"missing required key ({kind} cases need "
+                                              f"{', '.join(REQUIRED_SETUP[kind])})")
     if "altitude" in out and not E.ALTITUDE_M[0] <= out["altitude"] <= E.ALTITUDE_M[1]:
         raise ctx.error(f"{where}.altitude", f"{out['altitude']:g} m is outside the envelope [0, 20000] m")
     if kind == "simulation":
@@ -214,7 +220,26 @@ def _validate_setup(ctx: _Ctx, kind: str, where: str, setup: dict) -> dict:
     elif kind == "actuator":
         if "actuator" in out and out["actuator"] not in ("elevator", "throttle"):
             raise ctx.error(f"{where}.actuator", "expected 'elevator' or 'throttle'")
+        factor(out.get("unit", ""), f"{ctx.path}: {where}.unit: ")
     return out
+
+
+def _check_threshold(ctx: _Ctx, where: str, comparator: str, threshold: Any) -> None:
+    """The threshold a comparator can use: a number (an order), [low, high] (``in``), any scalar (``==``)."""
+    def number(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    if threshold is None:
+        raise ctx.error(where, f"comparator {comparator!r} needs a threshold")
+    if comparator == "in":
+        if not (isinstance(threshold, list) and len(threshold) == 2 and all(map(number, threshold))
+                and threshold[0] <= threshold[1]):
+            raise ctx.error(where, f"comparator 'in' needs [low, high] with low <= high, not {threshold!r}")
+    elif comparator == "==":
+        if not isinstance(threshold, (bool, int, float, str)):
+            raise ctx.error(where, f"comparator '==' needs a number, boolean or string, not {threshold!r}")
+    elif not number(threshold):
+        raise ctx.error(where, f"comparator {comparator!r} needs a number, not {threshold!r}")
 
 
 def load_case(path: str | Path) -> Case:
@@ -227,6 +252,10 @@ def load_case(path: str | Path) -> Case:
         raise CaseError(f"{path}: no such case file") from None
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{path}: malformed TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise CaseError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise CaseError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     return case_from_dict(raw, ctx)
 
 
@@ -277,15 +306,16 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
         metric = c["metric"]
         if metric not in METRICS and not metric.startswith("procedure:"):
             raise ctx.error(f"{where}.metric", f"unknown metric {metric!r}; valid metrics: {', '.join(sorted(METRICS))}")
-        if c.get("run") is not None and c["run"] not in names and not c["run"].startswith("ratio:"):
+        if c.get("run") is not None and c["run"] not in names:
             raise ctx.error(f"{where}.run", f"no run named {c['run']!r}; runs: {', '.join(names)}")
         comparator = c.get("comparator", "info")
         from .checks import COMPARATORS
 
         if comparator not in COMPARATORS:
             raise ctx.error(f"{where}.comparator", f"unknown comparator {comparator!r}; valid: {', '.join(COMPARATORS)}")
-        if comparator != "info" and "threshold" not in c:
-            raise ctx.error(f"{where}.threshold", f"comparator {comparator!r} needs a threshold")
+        if comparator != "info":
+            _check_threshold(ctx, f"{where}.threshold", comparator, c.get("threshold"))
+        factor(c.get("unit", ""), f"{ctx.path}: {where}.unit: ")
         checks.append(CheckSpec(c["requirement"], c["name"], metric, c.get("run"), comparator, c.get("threshold"),
                                 c.get("unit", ""), c.get("reference"), c.get("expected_deviation"), c.get("note", ""),
                                 dict(c.get("params", {}))))

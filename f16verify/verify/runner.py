@@ -75,7 +75,7 @@ RUNNERS = {"simulation": _simulate, "inversion": _inversion, "actuator": _actuat
 
 def _display(value: Any, unit: str) -> Any:
     """A metric value (SI) expressed in the check's unit."""
-    f = UNITS.get(unit, 1.0)
+    f = UNITS[unit]  # validated when the case was loaded
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (list, tuple)):
@@ -87,14 +87,19 @@ def _display(value: Any, unit: str) -> Any:
 
 def _check(spec, ctx: RunContext) -> Check:
     try:
-        value = compute(ctx, spec.metric, spec.run, spec.params)
-    except (F16VerifyError, ValueError, ZeroDivisionError, IndexError) as exc:
+        value = _display(compute(ctx, spec.metric, spec.run, spec.params), spec.unit)
+        return judge(spec.requirement, spec.name, value, spec.comparator, spec.threshold, unit=spec.unit,
+                     reference=spec.reference, expected_deviation=spec.expected_deviation, explanation=spec.note,
+                     details={"metric": spec.metric, "run": spec.run,
+                              **({"params": spec.params} if spec.params else {})})
+    except Exception as exc:  # noqa: BLE001 - one check that cannot be evaluated fails alone, with its reason
         return Check(spec.requirement, spec.name, None, spec.comparator, spec.threshold, spec.unit, spec.reference,
-                     FAIL, f"metric could not be computed: {exc}")
-    value = _display(value, spec.unit)
-    return judge(spec.requirement, spec.name, value, spec.comparator, spec.threshold, unit=spec.unit,
-                 reference=spec.reference, expected_deviation=spec.expected_deviation, explanation=spec.note,
-                 details={"metric": spec.metric, "run": spec.run, **({"params": spec.params} if spec.params else {})})
+                     FAIL, f"metric could not be computed: {_reason(exc)}")
+
+
+def _reason(exc: Exception) -> str:
+    """One line naming the problem: the message of our own errors, type and message of any other."""
+    return str(exc) if isinstance(exc, F16VerifyError) else f"{type(exc).__name__}: {exc}"
 
 
 def _setup_view(case: Case) -> dict:
@@ -139,8 +144,8 @@ def run_case(case: Case, out_dir: Path) -> dict:
         else:
             for run in case.runs:
                 results[run.name] = RUNNERS[case.kind](run.setup)
-    except F16VerifyError as exc:
-        record["status"], record["reason"] = "error", str(exc)
+    except Exception as exc:  # noqa: BLE001 - the case is recorded as failed, the other cases go on
+        record["status"], record["reason"] = "error", _reason(exc)
     ctx = RunContext(results, proc.values)
     stopped = {n: r for n, r in results.items() if not r.completed}
     if stopped:

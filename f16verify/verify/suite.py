@@ -15,9 +15,6 @@ from ..report.registry import inconsistencies, requirements
 from .cases import load_case
 from .runner import run_case
 
-SCHEMA = "f16verify-results/1"
-
-
 def error_record(path: Path, message: str) -> dict:
     """The record of a case file that could not be loaded (it still appears in the report)."""
     return {"id": path.stem, "title": f"invalid case file {path.name}", "kind": "analysis",
@@ -27,14 +24,23 @@ def error_record(path: Path, message: str) -> dict:
             "findings": [], "section": ""}
 
 
-def _run_one(args: tuple[str, str]) -> dict:
+def _run_one(args: tuple[str, str]) -> tuple[dict, str | None]:
+    """(record, None), or the record of a case that could not be run and the one-line reason."""
     path, out = args
-    return run_case(load_case(path), Path(out))
+    try:
+        return run_case(load_case(path), Path(out)), None
+    except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
+        message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
+        return error_record(Path(path), message), message
 
 
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
               progress: Callable[[dict, int, int], None] | None = None) -> tuple[list[dict], list[str]]:
-    """Run every loadable case; returns (records in input order, load errors)."""
+    """Run every loadable case; returns (records in input order, one-line errors).
+
+    A case file that cannot be loaded, or a case that cannot be run, gives an error line and a
+    failed record; the other cases' records are kept.
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
     records: list[dict | None] = [None] * len(paths)
     errors: list[str] = []
@@ -47,20 +53,29 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
             errors.append(str(exc))
             records[i] = error_record(p, str(exc))
     done = len(paths) - len(todo)
+
+    def finish(i: int, outcome: tuple[dict, str | None]) -> None:
+        nonlocal done
+        records[i], error = outcome
+        if error:
+            errors.append(error)
+        done += 1
+        if progress:
+            progress(records[i], done, len(paths))
+
     if jobs > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir))) for i in todo}
             for i in todo:
-                records[i] = futures[i].result()
-                done += 1
-                if progress:
-                    progress(records[i], done, len(paths))
+                try:
+                    outcome = futures[i].result()
+                except Exception as exc:  # noqa: BLE001 - a worker that died (BrokenProcessPool)
+                    message = f"{paths[i]}: worker process failed: {type(exc).__name__}: {exc}"
+                    outcome = (error_record(paths[i], message), message)
+                finish(i, outcome)
     else:
         for i in todo:
-            records[i] = _run_one((str(paths[i]), str(out_dir)))
-            done += 1
-            if progress:
-                progress(records[i], done, len(paths))
+            finish(i, _run_one((str(paths[i]), str(out_dir))))
     return [r for r in records if r is not None], errors
 
 
@@ -83,7 +98,7 @@ def _findings(cases: list[dict]) -> list[dict]:
 
 def build_document(cases: list[dict], started: _dt.datetime, wall_time: float) -> dict:
     stamp = environment_stamp()
-    return {"schema": SCHEMA, **stamp, "started": started.isoformat(timespec="seconds"),
+    return {"schema": aggregate.SCHEMA, **stamp, "started": started.isoformat(timespec="seconds"),
             "wall_time_s": round(wall_time, 3), "summary": aggregate.summary(cases),
             "requirements": aggregate.requirement_table(cases, requirements()), "cases": cases,
             "findings": _findings(cases)}
