@@ -218,13 +218,18 @@ def _analyse(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plo
 
     try:
         acts = [replace(actuator_of(lid), w0=w) for w in w0s] if w0s else None
+        region = False
+        if not no_region or plot:  # mapped once, for the result and the figure
+            from .loop_regions import loop_region
+
+            region = loop_region(lid, boundary, params, gains=g, rm_coefficients=rm_c, actuators=acts,
+                                 rd2_integrator_on=rd2_integrator)
         res = analyse_loop(lid, boundary, params, rd2_integrator, gains=g, rm_coefficients=rm_c,
-                           actuators=acts, region=not no_region)
+                           actuators=acts, region=False if no_region else region)
         if plot:
             from .figures import region_figure
 
-            region_figure(lid, boundary, plot, params=params, gains=g, rm_coefficients=rm_c,
-                          actuators=acts, rd2_integrator_on=rd2_integrator)
+            region_figure(lid, path=plot, region=region)
     except F16VerifyError as exc:
         _fail(str(exc))
     return res

@@ -70,19 +70,22 @@ def figure_svg(fig) -> str:
     return buf.getvalue()
 
 
-def save_figure(fig, path: str | Path) -> None:
-    """Write ``fig`` as SVG or PNG, chosen by the file suffix."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".svg":
-        path.write_text(figure_svg(fig))
-    elif suffix == ".png":
+def _plot_suffix(path: str | Path) -> str:
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".svg", ".png"):
+        raise UsageError(f"plot file must end in .svg or .png, not {Path(path).name!r}")
+    return suffix
+
+
+def save_figure(fig, path: str | Path, svg: str | None = None) -> None:
+    """Write ``fig`` as SVG or PNG, chosen by the file suffix (``svg``: its SVG text, if already made)."""
+    if _plot_suffix(path) == ".svg":
+        Path(path).write_text(svg if svg is not None else figure_svg(fig))
+    else:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         FigureCanvasAgg(fig)
         fig.savefig(str(path), format="png", dpi=150)
-    else:
-        raise UsageError(f"plot file must end in .svg or .png, not {path.name!r}")
 
 
 def region_figure(loop_id: str = "q1", boundary: str = "imag", path: str | Path | None = None, *,
@@ -94,11 +97,12 @@ def region_figure(loop_id: str = "q1", boundary: str = "imag", path: str | Path 
     """
     from .loop_regions import loop_region
 
-    if path is not None and Path(path).suffix.lower() not in (".svg", ".png"):
-        raise UsageError(f"plot file must end in .svg or .png, not {Path(path).name!r}")
+    if path is not None:
+        _plot_suffix(path)  # before the mapping, not after it
     if region is None:
         region = loop_region(loop_id, boundary, params, **region_kw)
     fig = plot_region(region, f"{loop_id}: Γ-admissible region ({region.boundary}); cf. thesis Fig. 33")
+    svg = figure_svg(fig)
     if path is not None:
-        save_figure(fig, path)
-    return figure_svg(fig)
+        save_figure(fig, path, svg)
+    return svg
