@@ -146,7 +146,11 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
 
         region = loop_region(loop_id, boundary, params, gains=gains, rm_coefficients=rm_coefficients,
                              actuators=actuators, rd2_integrator_on=rd2_integrator_on)
-    if region:
-        out["region"] = region.to_dict()
-        out["region"]["rd2_integrator_on"] = rd2_integrator_on if spec.relative_degree == 2 else None
+    return with_region(out, region, rd2_integrator_on) if region else out
+
+
+def with_region(result: dict, region: RegionMap, rd2_integrator_on: str = "de") -> dict:
+    """A copy of ``result`` (an :func:`analyse_loop` pole table) with the region object of ``region``."""
+    out = dict(result, region=region.to_dict())
+    out["region"]["rd2_integrator_on"] = rd2_integrator_on if result["relative_degree"] == 2 else None
     return out

@@ -6,7 +6,8 @@ REQ-STAB-01..04.  Every value is computed here; the documented thesis inconsiste
 """
 from __future__ import annotations
 
-from functools import lru_cache
+from collections.abc import Iterable
+from functools import lru_cache, partial
 
 import numpy as np
 
@@ -23,14 +24,16 @@ RD2 = tuple(i for i in PUBLISHED if _loop(i).relative_degree == 2)
 
 
 @lru_cache(maxsize=None)
-def _analysis(loop_id: str) -> dict:
+def loop_analysis(loop_id: str) -> dict:
+    """``analyse_loop(loop_id, region=False)``, computed once per process (do not modify it)."""
     from .api import analyse_loop
 
     return analyse_loop(loop_id, region=False)
 
 
 @lru_cache(maxsize=None)
-def _region(loop_id: str, boundary: str = "imag"):
+def loop_region_map(loop_id: str, boundary: str = "imag"):
+    """``loop_region(loop_id, boundary)`` with the default plane, computed once per process."""
     from .loop_regions import loop_region
 
     return loop_region(loop_id, boundary)
@@ -44,8 +47,8 @@ def crb_quadratic(region) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- REQ-PSA
 def _psa01() -> Check:
-    c2, c1, c0 = crb_quadratic(_region("q1"))
-    v = _region("V1")
+    c2, c1, c0 = crb_quadratic(loop_region_map("q1"))
+    v = loop_region_map("V1")
     e2, e1, e0 = crb_quadratic(v)
     err = float(max(abs(c2 - (-0.1736)), abs(c1 - 8.333)))
     return judge("REQ-PSA-01", "q1 CRB (4.31)-(4.32) is K_I = -0.1736 K_P^2 + 8.333 K_P", round(err, 6), "<=", 1e-3,
@@ -57,7 +60,7 @@ def _psa01() -> Check:
 
 
 def _psa02() -> Check:
-    d = _region("q1").to_dict()
+    d = loop_region_map("q1").to_dict()
     rrb = [r for r in d["rrb"] if r["active"]]
     ki_line = [r for r in rrb if abs(r["coefficients"][0]) < 1e-9 and abs(r["coefficients"][1]) < 1e-9]
     ok = bool(ki_line) and ki_line[0]["admissible_side"] == "+" and not d["irb"]
@@ -71,7 +74,7 @@ def _psa02() -> Check:
 def _psa03() -> Check:
     details, worst, parts = {}, np.inf, []
     for lid in RD1:
-        reg = _region(lid)
+        reg = loop_region_map(lid)
         c2, c1, c0 = crb_quadratic(reg)
         kp, ki = reg.design_point
         bound = float(c2 * kp**2 + c1 * kp + c0)
@@ -119,7 +122,7 @@ def _psa04() -> Check:
 def _psa05(samples: int = 4000, seed: int = 5) -> Check:
     from .parameter_space import admissible
 
-    reg = _region("q1")
+    reg = loop_region_map("q1")
     c2, c1, c0 = crb_quadratic(reg)
     rng = np.random.default_rng(seed)
     kp = rng.uniform(*reg.window[0], samples)
@@ -141,7 +144,7 @@ def _psa05(samples: int = 4000, seed: int = 5) -> Check:
 # ----------------------------------------------------------------------------- REQ-TAB
 def _table_check(loop_id: str) -> Check:
     spec = _loop(loop_id)
-    rows = [r for r in _analysis(loop_id)["situations"]
+    rows = [r for r in loop_analysis(loop_id)["situations"]
             if r["variant"] == "as_published" or (r["name"] == "next_inner_rm" and r["inner_rm"] is not None
                                                   and r["variant"] == "corrected")]
     disagreements, causes = [], []
@@ -175,7 +178,7 @@ def _tab12() -> Check:
     bad, checked = [], 0
     for lid in PUBLISHED:
         spec = _loop(lid)
-        for r, v in zip(_analysis(lid)["situations"], loop_variants(lid)):
+        for r, v in zip(loop_analysis(lid)["situations"], loop_variants(lid)):
             if r["variant"] != "as_published":
                 continue
             inner = 0 if v.model.inner is None else len(v.model.inner.coefficients)
@@ -214,7 +217,7 @@ def _tab13() -> Check:
 def _tab14() -> Check:
     worst, n = 0.0, 0
     for lid in PUBLISHED:
-        rows = _analysis(lid)["situations"]
+        rows = loop_analysis(lid)["situations"]
         ref = {r["variant"]: as_complex(r["zeros"]) for r in rows if r["name"] == "no_pch"}
         for r in rows:
             if r["name"] == "next_inner_rm":
@@ -227,7 +230,7 @@ def _tab14() -> Check:
 
 
 def _tab15() -> Check:
-    q, t = _analysis("q1")["situations"][0], _analysis("theta1")["situations"][0]
+    q, t = loop_analysis("q1")["situations"][0], loop_analysis("theta1")["situations"][0]
     tau_q = 1 / _loop("q1").reference_model.coefficients[0]
     tau_t = 1 / _loop("theta1").reference_model.coefficients[0]
     failures = []
@@ -270,7 +273,7 @@ def _stab01() -> Check:
 def _stab02() -> Check:
     unstable, n = [], 0
     for lid in PUBLISHED:
-        rows = _analysis(lid)["situations"]
+        rows = loop_analysis(lid)["situations"]
         for name in ("no_pch", "next_inner_rm", "pch"):
             cand = [r for r in rows if r["name"] == name]
             inner_corrected = [r for r in cand if r["variant"] == "corrected" and r["inner_rm"] is not None]
@@ -288,7 +291,7 @@ def _stab02() -> Check:
 
 
 def _stab03() -> Check:
-    rows = {r["name"]: r for r in _analysis("q1")["situations"]}
+    rows = {r["name"]: r for r in loop_analysis("q1")["situations"]}
     with_pch = max(p[0] for p in rows["pch"]["poles"])
     without = max(p[0] for p in rows["no_pch"]["poles"])
     return judge("REQ-STAB-03", "q1: PCH moves the poles away from the imaginary axis", round(float(with_pch), 4), "<",
@@ -297,7 +300,7 @@ def _stab03() -> Check:
 
 
 def _stab04() -> Check:
-    rows = [(lid, r) for lid in RD2 for r in _analysis(lid)["situations"] if r["rd2_integrator_on"] == "e"]
+    rows = [(lid, r) for lid in RD2 for r in loop_analysis(lid)["situations"] if r["rd2_integrator_on"] == "e"]
     worst = float(max(max(p[0] for p in r["poles"]) for _, r in rows))
     bad = [f"{lid}/{r['name']}" for lid, r in rows if not r["hurwitz"]]
     return judge("REQ-STAB-04", "RD-2 loops with the integrator on e (Fig. 40) are Hurwitz", round(worst, 6), "info",
@@ -306,10 +309,18 @@ def _stab04() -> Check:
                                                                            else "all Hurwitz")))
 
 
-def requirement_checks() -> list[Check]:
-    """All linear-analysis checks in requirement order (REQ-PSA, REQ-TAB, REQ-STAB)."""
-    checks = [_psa01(), _psa02(), _psa03(), _psa04(), _psa05()]
-    checks += [_table_check(s.id) for s in all_loops() if s.table is not None]
-    checks += [_tab12(), _tab13(), _tab14(), _tab15()]
-    checks += [_stab01(), _stab02(), _stab03(), _stab04()]
-    return checks
+def _producers() -> dict:
+    """Requirement id -> the function computing its check, in requirement order."""
+    out = {"REQ-PSA-01": _psa01, "REQ-PSA-02": _psa02, "REQ-PSA-03": _psa03, "REQ-PSA-04": _psa04,
+           "REQ-PSA-05": _psa05}
+    out.update({f"REQ-TAB-{s.table:02d}": partial(_table_check, s.id) for s in all_loops() if s.table is not None})
+    out.update({"REQ-TAB-12": _tab12, "REQ-TAB-13": _tab13, "REQ-TAB-14": _tab14, "REQ-TAB-15": _tab15,
+                "REQ-STAB-01": _stab01, "REQ-STAB-02": _stab02, "REQ-STAB-03": _stab03, "REQ-STAB-04": _stab04})
+    return out
+
+
+def requirement_checks(requirements: Iterable[str] | None = None) -> list[Check]:
+    """The linear-analysis checks in requirement order (REQ-PSA, REQ-TAB, REQ-STAB): all of them,
+    or those of ``requirements`` (ids without a linear-analysis check are ignored)."""
+    wanted = None if requirements is None else set(requirements)
+    return [make() for rid, make in _producers().items() if wanted is None or rid in wanted]

@@ -6,10 +6,8 @@ checks (the stability analysis judges pole tables itself, spec Sec. 10.5).
 """
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -212,21 +210,23 @@ def actuator_random(case) -> ProcedureResult:
 @procedure
 def stability(case) -> ProcedureResult:
     """Tables 3-11, Fig. 33 and the parameter-space requirements (spec 10.4-10.5), by the analysis package."""
-    from ..analysis import analyse_loop, cache, loop_region, region_figure
+    from ..analysis import cache, region_figure
+    from ..analysis.api import with_region
+    from ..analysis.requirements import loop_analysis, loop_region_map, requirement_checks
     from . import plots  # noqa: F401 - deterministic SVG settings before any figure is drawn
 
     loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.table is not None]
-    wanted = set(case.requirements)
-    checks = [copy.deepcopy(c) for c in _stability_checks() if c.requirement in wanted]
+    # the checks and the tables below share one pole table and one region per loop (cached per process)
+    checks = requirement_checks(case.requirements)
     tables, figures = [], []
     for lid in loops:
+        res = loop_analysis(lid)
         try:
-            region, region_error = loop_region(lid), None
+            region, region_error = loop_region_map(lid), None
         except Exception as exc:  # a region failure must not hide the tables
             region, region_error = None, exc
-        res = analyse_loop(lid, region=region or False)  # the region mapped once, for result, figure and caption
         if region is not None:
-            cache.remember(lid, res)  # `f16verify stability --loop <lid>` is then answered from the memo
+            cache.remember(lid, with_region(res, region))  # `f16verify stability --loop <lid>` then reads it
         rows = []
         for s in res["situations"]:
             pub = s["published"]
@@ -247,16 +247,8 @@ def stability(case) -> ProcedureResult:
             continue
         margin = region.margin
         figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the ({', '.join(region.params)}) "
-                        f"plane, design point marked (margin {'n/a' if margin is None else format(margin, '.3g')})"))
+                        f"plane, design point marked (margin {format(margin, '.3g') if np.isfinite(margin) else 'n/a'})"))
     return ProcedureResult(checks=checks, tables=tables, figures=figures)
-
-
-@lru_cache(maxsize=1)
-def _stability_checks():
-    """All parameter-space and pole-table verdicts (computed once per process)."""
-    from ..analysis.requirements import requirement_checks
-
-    return tuple(requirement_checks())
 
 
 def _fmt_roots(pairs) -> str:
@@ -484,7 +476,7 @@ def designed_stability(case) -> ProcedureResult:
             values[f"{lid}_{sit}_margin"] = float(reg.margin)
             recorded = float(design["margin"][sit])
             values[f"{lid}_{sit}_margin_vs_recorded"] = abs(reg.margin - recorded) / recorded
-            svg = region_figure(lid, boundary, params=params, situation=sit)
+            svg = region_figure(lid, region=reg)
             figures.append((f"region_{lid}_{sit}", svg,
                             f"{lid} ({sit}): Γ = {boundary} in the ({', '.join(params)}) plane; designed point "
                             f"{'inside' if reg.inside else 'OUTSIDE'}, margin {reg.margin:.3g} "
