@@ -23,6 +23,12 @@ def app():
     return app
 
 
+@pytest.fixture(autouse=True)
+def own_memo(tmp_path, monkeypatch):
+    """Every test starts with an empty stability memo of its own (never the user's)."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+
+
 def run(app, *args):
     result = CliRunner().invoke(app, ["stability", *args])
     return result.exit_code, ANSI.sub("", result.stdout), ANSI.sub("", result.stderr)
@@ -104,8 +110,27 @@ def test_repeated_call_is_served_from_the_memo(app, tmp_path, monkeypatch):
     second = run(app, "--loop", "theta1", "--json")
     assert json.loads(second[1])["gains"]["Kp"] == 123.0
     assert json.loads(first[1])["gains"]["Kp"] == 5.0
-    # another argument set is another key
-    assert cache.key({"loop": "theta1"}) != cache.key({"loop": "theta2"})
+
+
+
+def test_memo_key_follows_arguments_and_library_versions(monkeypatch):
+    from f16verify.analysis import cache
+
+    k = cache.command_key("theta1")
+    assert cache.command_key("theta1") == k == cache.command_key("theta1", "imag", None, None, None, "de")
+    others = [cache.command_key("theta2"), cache.command_key("theta1", "shifted:1"),
+              cache.command_key("theta1", no_region=True), cache.command_key("theta1", w0=[15.0, 25.0]),
+              cache.command_key("theta1", gains={"Kp": 5.0})]
+    assert len({k, *others}) == 1 + len(others)
+    real = cache.metadata.version
+    monkeypatch.setattr(cache.metadata, "version", lambda lib: "0.0-other" if lib == "control" else real(lib))
+    cache._code_hash.cache_clear()
+    try:
+        assert cache.command_key("theta1") != k  # an upgraded python-control gives new keys
+    finally:
+        monkeypatch.undo()
+        cache._code_hash.cache_clear()
+    assert cache.command_key("theta1") == k
 
 
 def test_stability_case_leaves_the_command_answer_in_the_memo(app, tmp_path, monkeypatch):

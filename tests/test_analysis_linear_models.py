@@ -42,8 +42,10 @@ def _reference(model, s):
     r = model.relative_degree
     g = model.gain_dict
     ga = _ga(model.actuator, s)
-    if model.inner is not None:
-        ga = ga * model.inner.transfer_function()(s)
+    if model.inner is not None:  # (4.34): inner RM a0/(s^r + ... + a0), or 1/(...) as published (I-03/I-04)
+        b = model.inner.coefficients
+        inner_den = s ** len(b) + sum(b[i] * s**i for i in range(len(b)))
+        ga = ga * (b[0] if model.inner.unit_dc_gain else 1.0) / inner_den
     den_rm = s**r + sum(a[i] * s**i for i in range(r))
     if model.pch:  # (4.29), (4.40), (4.44)
         return 1.0 / (s**r / (a[0] * ga) + sum(a[i] * s**i for i in range(1, r)) / a[0] + 1.0)

@@ -154,9 +154,12 @@ def test_intersection_over_actuator_models():
     rng = np.random.default_rng(3)
     pts = np.column_stack([rng.uniform(*robust.window[0], 800), rng.uniform(*robust.window[1], 800)])
     each = [admissible(s.polys, s.regions, pts[:, 0], pts[:, 1]) for s in singles]
-    together = admissible(robust.polys, robust.regions, pts[:, 0], pts[:, 1])
-    assert np.array_equal(together, np.logical_and.reduce(each))
-    assert together.sum() < min(e.sum() for e in each)  # strictly smaller than any single region
+    both = np.logical_and.reduce(each)  # root test of every model at every point
+    mapped = robust.contains(pts)  # the robust map's cells
+    decided = ~np.isnan(mapped)
+    assert decided.mean() > 0.95
+    assert np.array_equal(mapped[decided] == 1.0, both[decided])
+    assert both.sum() < min(e.sum() for e in each)  # strictly smaller than any single region
     assert len(robust.polys) == 3 and robust.inconsistent_cells == 0
 
 
@@ -178,7 +181,10 @@ def test_params_for_rd2_and_rd3():
     poly, design = loop_polynomial("gamma3", "Kp1,Kp2", gains=gains, rm_coefficients=(8.0, 12.0, 6.0))
     assert poly.degree == 5 and design == (20.0, 100.0)
     reg3 = map_region([poly], "imag", design_point=design, params=("Kp1", "Kp2"))
-    assert reg3.inconsistent_cells == 0 and reg3.inside == bool(admissible([poly], parse_boundary("imag"), 20, 100)[0])
+    # these gains are not stabilising: a root pair near 0.11 +- 12.8j; map and root test both say so
+    assert reg3.inconsistent_cells == 0 and reg3.inside is False
+    assert np.max(np.roots(poly.coefficients(20.0, 100.0)).real) > 0
+    assert reg3.contains(np.array([[20.0, 100.0]]))[0] == 0.0
     with pytest.raises(UsageError, match="one combination"):
         loop_polynomial("alpha2", "Kp2,Ki")  # (4.37): Kp2 and Ki enter only as Kp2 + Ki
     with pytest.raises(UsageError, match="give two of"):

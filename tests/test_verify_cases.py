@@ -95,11 +95,15 @@ def test_metrics_on_a_step_response():
 
 
 def test_cases_ship_with_the_package():
-    """A non-editable install finds the cases through f16verify/_cases (a link to cases/)."""
+    """f16verify/_cases (package data, what a non-editable install finds) holds exactly cases/."""
     from pathlib import Path
 
     import f16verify
-    from f16verify.verify.cases import case_dir
 
+    repo = Path(__file__).resolve().parents[1] / "cases"
     packaged = Path(f16verify.__file__).parent / "_cases"
-    assert sorted(p.name for p in packaged.glob("*.toml")) == sorted(p.name for p in case_dir().glob("*.toml"))
+    assert packaged.is_dir(), "f16verify/_cases is missing (a link to cases/)"
+    names = sorted(p.name for p in repo.glob("*.toml"))
+    assert names and sorted(p.name for p in packaged.glob("*.toml")) == names
+    assert all((packaged / n).read_bytes() == (repo / n).read_bytes() for n in names)
+    assert "_cases/*.toml" in (repo.parent / "pyproject.toml").read_text()  # declared as package data
