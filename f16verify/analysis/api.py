@@ -14,8 +14,8 @@ Returned dict (stable; extra keys may be added, none removed)::
                      "causes": [str, ...], "expected_deviation": str|None, "note": str}],
      "region": {"boundary", "params", "design_point", "inside", "margin", "rrb", "crb", "irb", ...}}
 
-``agrees``/``max_abs_error`` are None where nothing is published (gamma3, nz2, or gains that
-differ from the printed ones).
+``agrees``/``max_abs_error`` are None where nothing is published (gamma3, nz2 with their designed
+gains, or gains that differ from the printed ones).
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ from ..fcs.loops import loop as _loop
 from ..plant.actuators import Actuator
 from .causes import gain_fit, pair_causes
 from .inconsistencies import expected
-from .linear_models import GAIN_NAMES, RD2_INTEGRATOR, zeros_poles
+from .linear_models import RD2_INTEGRATOR, zeros_poles
 from .pole_tables import as_pairs, compare, fmt_list, published_entry
 from .variants import Variant, loop_variants
 
@@ -116,8 +116,8 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
     ``boundary``: Γ spec (see :mod:`.gamma_regions`); ``params``: two gain names for the
     parameter plane (default Kp,Ki / Kp1,Kp2); ``rd2_integrator_on``: RD-2 controller whose
     characteristic polynomial is mapped (the pole table always shows both forms for RD-2
-    loops); ``gains``/``rm_coefficients``: override or supply gains and reference model (required
-    for gamma3, nz2); ``actuators``: several actuator models intersect the region (the pole
+    loops); ``gains``/``rm_coefficients``: override the gains and reference model (Tables 3-11, the
+    designed ones for gamma3/nz2); ``actuators``: several actuator models intersect the region (the pole
     table then uses the nominal actuator; a single non-nominal one is used for the table too,
     without table comparison); ``region``: False for the pole table only, or a
     :class:`RegionMap` already mapped with the same arguments (saves mapping it twice).
@@ -126,10 +126,6 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
     spec = _loop(loop_id)
     if rd2_integrator_on not in RD2_INTEGRATOR:
         raise UsageError(f"rd2_integrator_on must be one of {', '.join(RD2_INTEGRATOR)}")
-    if spec.gains is None and not gains:
-        raise UsageError(f"loop {loop_id} has no published gains (thesis §{spec.thesis_section}, not designed); "
-                         f"supply {', '.join(GAIN_NAMES[spec.relative_degree])} and the reference model "
-                         f"a0..a{spec.relative_degree - 1}")
     from .linear_models import actuator_of
 
     table_actuator = actuators[0] if actuators and len(actuators) == 1 else None

@@ -11,8 +11,9 @@ Examples::
     f16verify stability --loop V1 --actuator-w0 2,3,4          # region intersected over w0
     f16verify stability --loop gamma3 --gains Kp1=20,Ki1=1,Kp2=100,Ki2=5,Kp3=50 --rm 8,12,6
 
-Loops without published gains (gamma3, nz2) need ``--gains`` and ``--rm``; otherwise the
-command exits with code 2.  Usage errors print one line on stderr and exit with code 2.
+gamma3 and nz2 (no gains in the thesis) are analysed with the designed gains of
+``data/designed_gains.json``; ``--gains`` and ``--rm`` override any loop's gains and reference
+model.  Usage errors print one line on stderr and exit with code 2.
 """
 from __future__ import annotations
 
@@ -141,10 +142,10 @@ def register(app: typer.Typer) -> None:
                                                                     "(default Kp,Ki for RD-1, Kp1,Kp2 otherwise)"),
         plot: Optional[str] = typer.Option(None, "--plot", help="write the region figure (FILE.svg or FILE.png)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object (a list for --loop all)"),
-        gains: Optional[str] = typer.Option(None, "--gains", help=f"override/supply gains: {SYNTAX_GAINS} "
-                                                                  "(required for gamma3, nz2)"),
+        gains: Optional[str] = typer.Option(None, "--gains", help=f"override gains: {SYNTAX_GAINS} "
+                                                                  "(default: Tables 3-11, designed for gamma3/nz2)"),
         rm: Optional[str] = typer.Option(None, "--rm", help="reference-model coefficients a0,a1,.. "
-                                                            "(required for gamma3, nz2)"),
+                                                            "(default: the loop's)"),
         rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 controller mapped in the region: "
                                                                           "de (integrator on e', tables) | e (Fig. 40)"),
         actuator_w0: Optional[str] = typer.Option(None, "--actuator-w0", help="intersect the region over these "
@@ -169,9 +170,6 @@ def register(app: typer.Typer) -> None:
             typer.echo(json.dumps(results if loop == "all" else results[0]))
             return
         for res in results:
-            if not res["situations"]:
-                typer.echo(f"{res['loop']}: {res['note']}")
-                continue
             _print_text(res)
             typer.echo("")
         if plot:
@@ -181,24 +179,10 @@ def register(app: typer.Typer) -> None:
 def _results(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot) -> list[dict]:
     """The result of every requested loop: from the memo where it is there, else analysed and stored."""
     from ..fcs.loops import LOOP_IDS
-    from ..fcs.loops import loop as get_loop
     from . import cache
 
     results = []
     for lid in (LOOP_IDS if loop == "all" else [loop]):
-        spec = get_loop(lid)
-        if spec.gains is None and not (g and rm_c):
-            if loop != "all":
-                from .linear_models import GAIN_NAMES
-
-                example = ",".join(f"{n}=.." for n in GAIN_NAMES[spec.relative_degree])
-                rms = ",".join(f"a{i}" for i in range(spec.relative_degree))
-                _fail(f"loop {lid} has no published gains (thesis §{spec.thesis_section}, not designed); "
-                      f"give them with --gains {example} and --rm {rms}")
-            results.append({"loop": lid, "gains": None, "situations": [], "region": None,
-                            "note": f"no published gains (thesis §{spec.thesis_section}); "
-                                    f"run --loop {lid} --gains ... --rm ..."})
-            continue
         k = cache.command_key(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region)
         res = None if plot else cache.load(k)
         if res is None:
