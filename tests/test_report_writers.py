@@ -331,3 +331,18 @@ def test_svg_presentation_warnings_are_filtered():
     assert not _not_svg_noise(rec("Ignored `stroke-width: 0.8` at 1:18, unknown property."))
     assert _not_svg_noise(rec("Ignored `colour: red` at 1:1, unknown property."))
     assert _not_svg_noise(rec("Failed to load image at file:///x.png"))
+
+
+def test_case_findings_link_to_the_findings_section(tmp_path):
+    """The runner's own findings (F-<case>-<k>) are linked from their case, as register ids are."""
+    from f16verify.report.html import build_context
+
+    out = tmp_path / "run"
+    doc = make_document(out)
+    case = doc["cases"][0]
+    case["findings"] = ["The engine is slower than the elevator."]
+    doc["findings"].append({"id": f"F-{case['id']}-1", "title": case["title"], "text": case["findings"][0],
+                            "cases": [case["id"]]})
+    ctx = build_context(doc, out)
+    view = next(v for v in ctx["case_views"] if v["case"]["id"] == case["id"])
+    assert view["findings"][0]["anchor"] == ctx["finding_anchor"][f"F-{case['id']}-1"]

@@ -120,6 +120,15 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
     req_anchor = _anchors([r["id"] for r in doc["requirements"]], "req")
     finding_anchor = _anchors([f["id"] for f in doc["findings"]], "finding")
     finding_title = {f["id"]: f.get("title", "") for f in doc["findings"]}
+    # a case's own finding is listed in the Findings section under an id of its own (with its text)
+    finding_of = {(cid, f.get("text", "")): f["id"] for f in doc["findings"] for cid in f.get("cases", [])}
+
+    def finding_view(case_id: str, text: str) -> dict[str, Any]:
+        if text in finding_anchor:  # the case names a register finding by its id (e.g. "I-12")
+            return {"text": text, "anchor": finding_anchor[text], "title": finding_title.get(text, "")}
+        fid = finding_of.get((case_id, text))
+        return {"text": text, "anchor": finding_anchor.get(fid) if fid else None, "title": ""}
+
     lookup = registry.lookup()
 
     groups: dict[str, list[Mapping[str, Any]]] = {}
@@ -141,8 +150,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
             "figures": _figures(case, base_dir, anchor),
             "assumptions": [{"id": a, "text": lookup.get(a, {}).get("text", "not in the spec register")}
                             for a in case.get("assumptions", [])],
-            "findings": [{"text": f, "anchor": finding_anchor.get(f), "title": finding_title.get(f, "")}
-                         for f in case.get("findings", [])],
+            "findings": [finding_view(case["id"], f) for f in case.get("findings", [])],
         })
     issues.sort(key=lambda i: -SEVERITY[i["check"]["verdict"]])
 
