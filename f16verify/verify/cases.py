@@ -80,14 +80,6 @@ class Case:
     checks: list[CheckSpec]
     raw_setup: dict = field(default_factory=dict)
 
-    def run(self, name: str | None) -> Run:
-        if name is None:
-            return self.runs[0]
-        for r in self.runs:
-            if r.name == name:
-                return r
-        raise KeyError(name)
-
 
 class _Ctx:
     """Where a problem is (file and key path) for one-line messages."""

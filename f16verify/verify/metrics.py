@@ -8,6 +8,7 @@ each step from its change to the next change.
 """
 from __future__ import annotations
 
+import inspect
 import math
 from typing import Any, Callable
 
@@ -165,7 +166,7 @@ def settling_time(ctx, run=None, signal="", cmd_signal="", band=0.02, step_index
 
 
 @metric
-def error_before_next_change(ctx, run=None, signal="", cmd_signal="", settle_from=None):
+def error_before_next_change(ctx, run=None, signal="", cmd_signal=""):
     """max over holds of |y - cmd| / |step| at the last sample before the next command change."""
     r = ctx.get(run)
     y, c = r[signal], r[cmd_signal]
@@ -306,7 +307,7 @@ def mean_abs(ctx, run=None, signal="error", window=None, normalise=None):
 
 
 @metric
-def actuator_end_of_hold(ctx, run=None, actuator="elevator", cmd_signal="", settle=0.0):
+def actuator_end_of_hold(ctx, run=None, actuator="elevator", cmd_signal=""):
     """max over command holds of |u_cmd - u| at the end of the hold, as a fraction of the range."""
     r = ctx.get(run)
     act = _limits(actuator)
@@ -344,7 +345,7 @@ def compute(ctx: RunContext, name: str, run: str | None, params: dict) -> Any:
         return ctx.procedure[key]
     fn = METRICS[name]
     kwargs = dict(params)
-    if run is not None and "run" in fn.__code__.co_varnames:
+    if run is not None and "run" in inspect.signature(fn).parameters:
         kwargs["run"] = run
     try:
         return fn(ctx, **kwargs)

@@ -199,8 +199,7 @@ def actuator_random(case) -> ProcedureResult:
         pos, rate = np.empty(t.size), np.empty(t.size)
         simulate_actuator_kernel(act.as_array(), t, cmd, 0.5 * (act.u_min + act.u_max), pos, rate)
         out[f"{act.name}_position_use"] = float(max(pos.max() / act.u_max if act.u_max else 0.0,
-                                                    pos.min() / act.u_min if act.u_min else 0.0,
-                                                    0.0 if act.u_min == 0 else 0.0))
+                                                    pos.min() / act.u_min if act.u_min else 0.0))
         out[f"{act.name}_position_min"] = float(pos.min())
         out[f"{act.name}_position_max"] = float(pos.max())
         out[f"{act.name}_rate_use"] = float(max(rate.max() / act.rate_max, rate.min() / act.rate_min))
