@@ -59,16 +59,17 @@ RATE_IMPLICIT, RATE_NONE, RATE_DIFFERENCE = 0, 1, 2
 
 @njit
 def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, kk, tmp):
-    """One RK4 step of the plant alone with the inputs held (the memory-block sample)."""
-    st, bad = AC.state_derivative(x, eta, dth, p, tabs, eng, surface, work, kk[0])
-    if st != E.OK:
-        return st, bad
+    """One RK4 step of the plant alone with the inputs held (the memory-block sample).
+
+    ``kk[0]`` holds the derivative at ``x`` already (the caller evaluated it for its log).
+    """
     for stage in range(3):
         stage_state(x, kk[stage], STAGE_C[stage], h, tmp)
         st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, kk[stage + 1])
         if st != E.OK:
             return st, bad
-    combine(x, kk, h)
+    if not combine(x, kk, h):
+        return E.NOT_FINITE, math.nan
     return E.OK, 0.0
 
 
@@ -107,9 +108,10 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             db, rb = 0.0, 0.0
             for it in range(8):
                 d = 0.0 if it == 0 else (d_prev if it == 1 else db - rb * (db - da) / (rb - ra))
-                st, bad = AC.evaluate(x, eta_1, dth_1, d / hs, p_ob, tabs_ob, eng, True, mode, q_ob)
-                if st != E.OK:
-                    break
+                if it > 0:  # d = 0: q_ob is the evaluation above (eta_rate 0)
+                    st, bad = AC.evaluate(x, eta_1, dth_1, d / hs, p_ob, tabs_ob, eng, True, mode, q_ob)
+                    if st != E.OK:
+                        break
                 out = loop_law(code, nu[k], q_ob, p_ob, (d - d_prev) / (hs * hs), False)
                 e_cmd, ok = qdot_allocation(out, q_ob, p_ob)
                 r = e_cmd - eta_1 - d
@@ -133,7 +135,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             return k - 1
         row = log[k]
         row[J_ADOT_M], row[J_GDOT_M], row[J_NZ_M] = q_pl[AC.Q_ADOT], q_pl[AC.Q_GDOT], q_pl[AC.Q_NZ]
-        st, bad = AC.evaluate(x, eta_k, dth_k, 0.0, p_pl, tabs_pl, eng, False, plant_mode, q_pl)
+        st, bad = AC.state_derivative(x, eta_k, dth_k, p_pl, tabs_pl, eng, plant_mode, q_pl, kk[0])  # RK4 stage 1
         if st != E.OK:
             status[0], status[1], status[2] = st, bad, k * hs
             return k - 1
@@ -145,9 +147,6 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
         st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, work, kk, tmp)
         if st != E.OK:
             status[0], status[1], status[2] = st, bad, (k + 1) * hs
-            return k
-        if not math.isfinite(x[0] + x[1] + x[2] + x[3]):
-            status[0], status[1], status[2] = E.NOT_FINITE, math.nan, (k + 1) * hs
             return k
         eta_3, eta_2, eta_1, dth_1 = eta_2, eta_1, eta_k, dth_k
     return n - 1
