@@ -55,12 +55,8 @@ def _parse_floats(text: Optional[str], option: str) -> Optional[list]:
         _fail(f"malformed {option} {text!r}; expected comma-separated numbers")
 
 
-def _c(pairs) -> list:
-    return [complex(re, im) for re, im in pairs]
-
-
 def _rows(result: dict) -> list[list[str]]:
-    from .pole_tables import fmt_list
+    from .pole_tables import as_complex, fmt_list
 
     rows = []
     for s in result["situations"]:
@@ -68,7 +64,7 @@ def _rows(result: dict) -> list[list[str]]:
         ok = "-" if s["agrees"] is None else ("yes" if s["agrees"] else "NO")
         for kind in ("zeros", "poles"):
             rows.append([s["name"] if kind == "zeros" else "", s["variant"] if kind == "zeros" else "", kind,
-                         fmt_list(_c(s[kind])), fmt_list(_c(pub[kind])) if pub else "-",
+                         fmt_list(as_complex(s[kind])), fmt_list(as_complex(pub[kind])) if pub else "-",
                          ok if kind == "zeros" else "",
                          (f"{s['max_abs_error']:.3f}" if s["max_abs_error"] is not None else "-") if kind == "zeros" else ""])
         rows.append(["", "", "note", s["note"] or "-", "", "", ""])

@@ -33,6 +33,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..errors import UsageError
+from ..fcs.loops import ReferenceModel
 from ..fcs.loops import loop as _loop
 from ..plant.actuators import ELEVATOR, THROTTLE, Actuator
 from ..fcs.error_controller import GAIN_NAMES, RD2_INTEGRATOR, error_controller_gains  # noqa: F401 (re-exported)
@@ -54,14 +55,17 @@ class InnerReferenceModel:
     coefficients: tuple[float, ...]
     unit_dc_gain: bool = True
 
+    def denominator(self) -> list[float]:
+        """s^r + a_{r-1} s^{r-1} + ... + a0, highest power first (as the loop's own RM)."""
+        return ReferenceModel(self.coefficients).denominator()
+
     def transfer_function(self):
         import control
 
-        den = [1.0] + list(reversed(self.coefficients))
-        return control.tf([self.coefficients[0] if self.unit_dc_gain else 1.0], den)
+        return control.tf([self.coefficients[0] if self.unit_dc_gain else 1.0], self.denominator())
 
     def describe(self) -> str:
-        den = _poly_str([1.0] + list(reversed(self.coefficients)))
+        den = _poly_str(self.denominator())
         num = f"{self.coefficients[0]:g}" if self.unit_dc_gain else "1"
         return f"{self.loop_id} RM {num}/({den})"
 

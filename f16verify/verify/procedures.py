@@ -443,6 +443,7 @@ def designed_stability(case) -> ProcedureResult:
     """
     from ..analysis import analyse_loop, loop_region, region_figure
     from ..analysis.gamma_regions import parse_boundary
+    from ..analysis.pole_tables import as_complex
     from ..fcs.loops import loop as get_loop
 
     loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.has_designed_gains]
@@ -459,7 +460,7 @@ def designed_stability(case) -> ProcedureResult:
         res = analyse_loop(lid, boundary, params, region=False)
         outside, rows = 0, []
         for s in res["situations"]:
-            poles = np.array([complex(re_, im) for re_, im in s["poles"]])
+            poles = as_complex(s["poles"])
             inside = np.all([g.contains(poles) for g in regions], axis=0)
             default = s["variant"] == "as_published"  # the structure the simulation flies
             if default:
