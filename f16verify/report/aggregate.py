@@ -50,14 +50,18 @@ def worst(verdicts: Iterable[str]) -> str | None:
     return best
 
 
-def case_verdict(checks: Sequence[Any], status: str = "completed") -> str:
-    """Verdict of a case from its checks (and its run status)."""
+def status_fails(status: str, n_checks: int) -> bool:
+    """Does the run status alone fail the case (an error, or a stop with nothing checked)?"""
     if status not in CASE_STATUSES:
         raise ValueError(f"unknown case status {status!r}; expected one of {CASE_STATUSES}")
-    verdict = worst(check_verdict(c) for c in checks)
-    if status == "error" or (status == "stopped" and verdict is None):
+    return status == "error" or (status == "stopped" and n_checks == 0)
+
+
+def case_verdict(checks: Sequence[Any], status: str = "completed") -> str:
+    """Verdict of a case from its checks (and its run status)."""
+    if status_fails(status, len(checks)):
         return FAIL
-    return verdict or INFO
+    return worst(check_verdict(c) for c in checks) or INFO
 
 
 def requirement_table(cases: Sequence[Mapping[str, Any]],

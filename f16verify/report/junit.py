@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from . import fmt
+from .aggregate import status_fails
 from f16verify.verify.checks import FAIL
 
 # characters XML 1.0 cannot carry, even escaped
@@ -70,7 +71,7 @@ def _testcases(case: Mapping[str, Any]) -> list[dict[str, Any]]:
         out.append({"name": f"{c['requirement']} {c['name']}", "verdict": c["verdict"],
                     "failure": failure_message(c) if c["verdict"] == FAIL else None, "body": body})
     status = case.get("status", "completed")
-    if status == "error" or (status == "stopped" and not out):
+    if status_fails(status, len(out)):
         reason = case.get("reason") or "no reason given"
         out.append({"name": "case status", "verdict": FAIL, "failure": f"case {status}: {reason}",
                     "body": f"status: {status}\nreason: {reason}", "type": status})
