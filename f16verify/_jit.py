@@ -1,58 +1,121 @@
-"""One place that decides how the numerical kernels are compiled.
+"""How the numerical kernels are compiled and where their compiled code is cached.
 
-The plant, the on-board model and the closed-loop integrator are written in the
-subset of Python that numba compiles (scalars, numpy arrays, tuples).  They are
-decorated with :func:`njit` from here; ``F16VERIFY_NO_JIT=1`` runs them as plain
-Python (slow, but handy for a debugger or coverage).
+The plant, the on-board model and the closed-loop integrator are written in the subset of
+Python that numba compiles (scalars, numpy arrays and records, named tuples).  They are
+decorated with :func:`njit` from here; ``F16VERIFY_NO_JIT=1`` runs them as plain Python
+(slow, but handy for a debugger or coverage).
 
-Compiled code is cached on disk so that only the first run on a machine pays the
-compile cost (the benchmarks report it).  numba keys a cached function on its own
-source file only, not on the functions it calls in other modules, so an edited
-helper could leave a stale compiled caller behind.  The cache therefore lives in a
-folder named after a hash of every kernel source file of the package: any change
-gives a fresh cache, and the folders of all but the ``KEEP_CACHES`` most recently written
-other versions are then deleted.  ``NUMBA_CACHE_DIR`` set by the user still wins.
+Importing this module (or any kernel module) configures nothing: no numba setting changes,
+no folder is created or deleted.  Compiled code is cached on disk once
+:func:`configure_kernels` has run — the command line calls it at start (and tidies old
+cache folders); the Python entry points (``F16`` methods, ``trim``, ``simulate``, the
+inversion harness, the actuator response) call :func:`ensure_kernels`, which configures the
+default folder on first use.
+
+numba keys a cached function on its own source file only, not on the functions it calls in
+other modules, so an edited helper could leave a stale compiled caller behind.  The cache
+therefore lives in a folder named after a hash of every kernel source file of the package
+(:func:`kernel_sources`): any change gives a fresh folder.  ``NUMBA_CACHE_DIR`` set by the
+user wins over the default folder.
 """
 from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 from pathlib import Path
 
 _PKG = Path(__file__).resolve().parent
-_KERNEL_DIRS = ("plant", "fcs", "sim")
-KEEP_CACHES = 3  # compiled-kernel folders of other source versions kept beside the current one
+KERNEL_PACKAGES = ("plant", "fcs", "sim")  # every module that defines or calls a kernel lives here
+KEEP_CACHES = 3  # compiled-kernel folders of other source versions kept by prune_caches()
+
+_DISPATCHERS: list = []  # every kernel compiled through njit(), in definition order
+_configured: dict[str, str | None] = {}  # {"folder": cache folder} once configure_kernels() ran
+_NO_JIT = os.environ.get("F16VERIFY_NO_JIT") == "1"
 
 
-def _source_hash() -> str:
+def kernel_sources() -> list[Path]:
+    """The source files whose content keys the compiled-kernel cache (sorted)."""
+    files = [f for sub in KERNEL_PACKAGES for f in sorted((_PKG / sub).glob("*.py"))]
+    return files + [_PKG / "_jit.py"]
+
+
+def source_hash(files: list[Path] | None = None) -> str:
+    """16 hex digits of SHA-256 over the names and contents of ``files`` (default: :func:`kernel_sources`)."""
     h = hashlib.sha256()
-    for sub in _KERNEL_DIRS:
-        for f in sorted((_PKG / sub).glob("*.py")):
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
-    h.update((_PKG / "_jit.py").read_bytes())
+    for f in files if files is not None else kernel_sources():
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
     return h.hexdigest()[:16]
 
 
-def _cache_dir() -> str:
+def cache_root() -> Path:
+    """``$XDG_CACHE_HOME/f16verify`` (default ``~/.cache/f16verify``)."""
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "f16verify", f"numba-{_source_hash()}")
+    return Path(base) / "f16verify"
 
 
-def _prune_old_caches(current: Path) -> None:
-    """Delete the compiled kernels of source versions no longer in use (a new version starts)."""
-    import shutil
+def default_cache_dir() -> Path:
+    """The compiled-kernel folder of this source version: ``<cache_root>/numba-<source hash>``."""
+    return cache_root() / f"numba-{source_hash()}"
 
+
+def prune_caches(current: Path, keep: int = KEEP_CACHES) -> list[Path]:
+    """Delete the compiled kernels of all but the ``keep`` most recently written other source
+    versions beside ``current``; returns the deleted folders (a folder that cannot be deleted is
+    left alone)."""
     try:
         others = [d for d in current.parent.glob("numba-*") if d.is_dir() and d != current]
         others.sort(key=lambda d: d.stat().st_mtime, reverse=True)
-        for d in others[KEEP_CACHES:]:
-            shutil.rmtree(d, ignore_errors=True)
-    except OSError:  # a cache that cannot be tidied is no reason to stop
-        pass
+    except OSError:
+        return []
+    removed = others[keep:]
+    for d in removed:
+        shutil.rmtree(d, ignore_errors=True)
+    return removed
 
 
-if os.environ.get("F16VERIFY_NO_JIT") == "1":  # pragma: no cover - debug aid
+def configure_kernels(cache_dir: str | Path | None = None, *, prune: bool = False) -> Path | None:
+    """Cache the compiled kernels in ``cache_dir`` (default :func:`default_cache_dir`).
+
+    Kernels compiled before this call stay in memory only.  ``prune`` deletes the folders of
+    older source versions (:func:`prune_caches`).  Returns the cache folder (None without numba
+    compilation, ``F16VERIFY_NO_JIT=1``).  Calling it again with another folder redirects the
+    kernels not compiled yet.
+    """
+    if _NO_JIT:
+        _configured["folder"] = None
+        return None
+    import numba
+
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    folder = Path(user) if user else Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    if prune and not user and not folder.is_dir():
+        prune_caches(folder)
+    previous = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(folder)  # read once per kernel by enable_caching(), then restored
+    try:
+        for dispatcher in _DISPATCHERS:
+            if not dispatcher.overloads:
+                dispatcher.enable_caching()
+    finally:
+        numba.config.CACHE_DIR = previous
+    _configured["folder"] = str(folder)
+    return folder
+
+
+def ensure_kernels() -> None:
+    """Configure the default kernel cache unless :func:`configure_kernels` ran already (cheap)."""
+    if "folder" not in _configured:
+        configure_kernels()
+
+
+def kernels() -> list:
+    """The compiled kernels (numba dispatchers) defined so far (for tests and benchmarks)."""
+    return list(_DISPATCHERS)
+
+
+if _NO_JIT:  # pragma: no cover - debug aid
 
     def njit(func=None, **_kwargs):
         if func is not None:
@@ -60,14 +123,14 @@ if os.environ.get("F16VERIFY_NO_JIT") == "1":  # pragma: no cover - debug aid
         return lambda f: f
 
 else:
-    import numba
-
-    if not os.environ.get("NUMBA_CACHE_DIR"):
-        numba.config.CACHE_DIR = _cache_dir()
-        if not os.path.isdir(numba.config.CACHE_DIR):
-            _prune_old_caches(Path(numba.config.CACHE_DIR))
 
     def njit(func=None, **kwargs):
-        kwargs.setdefault("cache", True)
-        decorator = numba.njit(**kwargs)
-        return decorator(func) if func is not None else decorator
+        """``numba.njit`` without caching at definition time (see :func:`configure_kernels`)."""
+        import numba
+
+        def decorate(f):
+            dispatcher = numba.njit(**kwargs)(f)
+            _DISPATCHERS.append(dispatcher)
+            return dispatcher
+
+        return decorate(func) if func is not None else decorate

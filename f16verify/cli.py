@@ -182,6 +182,9 @@ _register_subcommands()
 
 def main() -> None:
     """Console entry point: usage errors and expected failures as one line on stderr, exit 2."""
+    from ._jit import configure_kernels
+
+    configure_kernels(prune=True)  # the compiled-kernel cache of this version; older versions tidied
     try:
         code = app(standalone_mode=False)
     except F16VerifyError as exc:  # anything a command did not translate itself

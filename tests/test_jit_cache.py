@@ -1,15 +1,73 @@
-"""The compiled-kernel cache folder: named after the kernel sources, old versions tidied away."""
+"""The compiled-kernel cache: keyed on every kernel source, configured explicitly, old versions tidied."""
+import importlib
 import os
+import pkgutil
+import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
+import f16verify
 from f16verify import _jit
 
 
-def test_cache_folder_follows_the_kernel_sources(tmp_path, monkeypatch):
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    folder = Path(_jit._cache_dir())
-    assert folder.parent == tmp_path / "f16verify"
-    assert folder.name == f"numba-{_jit._source_hash()}" and len(_jit._source_hash()) == 16
+def _import_everything():
+    for mod in pkgutil.walk_packages(f16verify.__path__, "f16verify."):
+        if mod.name.startswith("f16verify.cli"):
+            continue
+        importlib.import_module(mod.name)
+
+
+def test_every_kernel_source_keys_the_cache():
+    """A kernel defined in a file outside the hashed set could go stale in the cache."""
+    _import_everything()
+    hashed = {p.resolve() for p in _jit.kernel_sources()}
+    kernels = _jit.kernels()
+    assert len(kernels) > 30
+    outside = sorted({str(Path(k.py_func.__code__.co_filename).resolve()) for k in kernels} - {str(p) for p in hashed})
+    assert not outside, f"kernels defined outside the cache key: {outside}"
+
+
+def test_a_changed_kernel_source_gives_a_new_cache_folder(tmp_path):
+    files = []
+    for src in _jit.kernel_sources():
+        dst = tmp_path / src.parent.name / src.name
+        dst.parent.mkdir(exist_ok=True)
+        dst.write_bytes(src.read_bytes())
+        files.append(dst)
+    before = _jit.source_hash(files)
+    assert before == _jit.source_hash()
+    target = next(f for f in files if f.name == "inversion.py")  # a callee of the controller kernel
+    target.write_text(target.read_text() + "\n# edited\n")
+    assert _jit.source_hash(files) != before
+
+
+def test_importing_configures_nothing_and_first_use_caches(tmp_path):
+    """No import-time side effects: no cache folder, numba's and matplotlib's settings untouched."""
+    code = textwrap.dedent("""
+        import os, sys
+        from pathlib import Path
+        import numba, matplotlib
+        cache_dir, rc = numba.config.CACHE_DIR, dict(matplotlib.rcParams)
+        import f16verify.sim, f16verify.verify.runner, f16verify.verify.plots, f16verify.analysis.api
+        root = Path(os.environ["XDG_CACHE_HOME"]) / "f16verify"
+        assert not root.exists(), "a folder was created at import"
+        assert numba.config.CACHE_DIR == cache_dir, "numba's configuration changed at import"
+        assert dict(matplotlib.rcParams) == rc, "matplotlib's settings changed at import"
+        from f16verify.plant import F16
+        F16().derivatives([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0], [-0.02, 0.2])
+        from f16verify import _jit
+        from numba.core.caching import NullCache
+        compiled = [k for k in _jit.kernels() if k.overloads]
+        assert compiled and not [k for k in compiled if isinstance(k._cache, NullCache)], "compiled without cache"
+        assert any(root.glob("numba-*/*")), "nothing cached"
+        assert numba.config.CACHE_DIR == cache_dir
+        print("ok")
+    """)
+    env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path))
+    env.pop("NUMBA_CACHE_DIR", None)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
 
 
 def test_a_new_version_keeps_only_the_most_recent_other_caches(tmp_path):
@@ -21,6 +79,7 @@ def test_a_new_version_keeps_only_the_most_recent_other_caches(tmp_path):
         old.append(d)
     (tmp_path / "stability").mkdir()  # the stability memo is not a kernel cache
     current = tmp_path / "numba-current"
-    _jit._prune_old_caches(current)
+    removed = _jit.prune_caches(current)
     kept = sorted(p.name for p in tmp_path.iterdir())
     assert kept == sorted([d.name for d in old[-_jit.KEEP_CACHES:]] + ["stability"])
+    assert sorted(removed) == sorted(old[:-_jit.KEEP_CACHES])

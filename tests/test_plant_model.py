@@ -6,8 +6,7 @@ import pytest
 
 from f16verify.errors import EnvelopeError, TrimError
 from f16verify.plant import ELEVATOR, THROTTLE, F16, atmosphere, linearise, longitudinal_modes, step_response, trim
-from f16verify.plant import aircraft as AC
-from f16verify.plant.actuators import simulate_actuator_kernel
+from f16verify.plant.actuators import actuator_response
 from f16verify.plant.atmosphere import G0, N_TR, R_AIR
 from f16verify.plant.tables import engine_tables
 
@@ -68,16 +67,16 @@ def test_equations_of_motion_term_by_term(aircraft):
     q = aircraft.quantities(x, u)
     assert D**2 + L**2 == pytest.approx(X**2 + Z**2, rel=1e-12)  # REQ-PLT-02
     gdot = (L + T * math.sin(a) - c.mass * c.g * math.cos(gam)) / (c.mass * x[0])
-    assert q[AC.Q_GDOT] == pytest.approx(gdot, rel=1e-12)
-    assert q[AC.Q_NZ] == pytest.approx(x[0] * gdot / c.g + math.cos(gam), rel=1e-12)  # REQ-PLT-01
-    assert q[AC.Q_SM] == pytest.approx(q[AC.Q_M], rel=1e-15)  # z_TP = 0
+    assert q["gamma_dot"] == pytest.approx(gdot, rel=1e-12)
+    assert q["nz"] == pytest.approx(x[0] * gdot / c.g + math.cos(gam), rel=1e-12)  # REQ-PLT-01
+    assert q["sum_M"] == pytest.approx(q["M"], rel=1e-15)  # z_TP = 0
 
 
 def test_thrust_moment_with_offset():
     ac = F16().with_constants(z_tp=0.5)
     x = np.array([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0])
     q = ac.quantities(x, [0.0, 0.5])
-    assert q[AC.Q_SM] - q[AC.Q_M] == pytest.approx(0.5 * q[AC.Q_T], rel=1e-12)
+    assert q["sum_M"] - q["M"] == pytest.approx(0.5 * q["T"], rel=1e-12)
 
 
 def test_constants_and_cg_arm(aircraft):
@@ -104,8 +103,7 @@ def test_random_commands_never_exceed_limits():
     for act, span in ((ELEVATOR, math.radians(60)), (THROTTLE, 2.0)):
         t = np.arange(0, 20, 1e-3)
         cmd = np.repeat(rng.uniform(-span, span, 200), t.size // 200)
-        pos, rate = np.empty(t.size), np.empty(t.size)
-        simulate_actuator_kernel(act.as_array(), t, cmd, 0.5 * (act.u_min + act.u_max), pos, rate)
+        pos, rate = actuator_response(act, t, cmd, 0.5 * (act.u_min + act.u_max))
         assert pos.min() >= act.u_min and pos.max() <= act.u_max
         assert rate.min() >= act.rate_min - 1e-15 and rate.max() <= act.rate_max + 1e-15
 
@@ -124,7 +122,7 @@ def test_trim_default_condition(aircraft, trim150):
     dx = aircraft.derivatives(trim150.state, trim150.controls)
     assert np.abs(dx[:3]).max() < 1e-10
     q = aircraft.quantities(trim150.state, trim150.controls)
-    assert q[AC.Q_GAMMA] == pytest.approx(0.0, abs=1e-15) and q[AC.Q_NZ] == pytest.approx(1.0, abs=1e-9)
+    assert q["gamma"] == pytest.approx(0.0, abs=1e-15) and q["nz"] == pytest.approx(1.0, abs=1e-9)
     assert 0 < trim150.throttle < 1 and -25 < math.degrees(trim150.elevator) < 25
 
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from f16verify.fcs import codes as C
+from f16verify.fcs.loops import CODE
 from f16verify.fcs.inversion import loop_law
 from f16verify.plant import aircraft as AC
 from f16verify.sim import signals as S
@@ -19,7 +19,7 @@ def max_err(r, t0=0.0):
 
 
 def test_analytical_inversion_at_machine_precision():
-    r = inversion_test("q1", S.Sine(D(20), angular_frequency=3.0), sample_time=1e-3, duration=3.0, method="analytical")
+    r = inversion_test("q1", S.Sine(D(20), angular_frequency=3.0), sample_time=1e-3, duration=3.0, inversion="analytical")
     assert r.completed
     assert max_err(r) < 1e-12
 
@@ -60,17 +60,17 @@ def test_cascade_laws_are_algebraically_exact(aircraft, trim150):
     qv = aircraft.quantities(x, trim150.controls, 0.0, "gradient")
     p = aircraft.params
     nu = 0.0123
-    q_cmd = loop_law(C.THETA1, nu, qv, p, 0.0, False)
+    q_cmd = loop_law(CODE["theta1"], nu, qv, p, 0.0, False)
     assert q_cmd == nu  # theta' = q
     # alpha1: exact once the lift is evaluated at the q it commands (the lift depends on q through
     # C_Zq; one shot from another q leaves the L_q dq/(mV) residual) -> fixed point of the law
     x2 = x.copy()
     for _ in range(30):
         qv2 = aircraft.quantities(x2, trim150.controls, 0.0, "gradient")
-        x2[AC.IQ] = loop_law(C.ALPHA1, nu, qv2, p, 0.0, False)
+        x2[AC.IQ] = loop_law(CODE["alpha1"], nu, qv2, p, 0.0, False)
     adot = aircraft.derivatives(x2, trim150.controls)[AC.IALPHA]
     assert adot == pytest.approx(nu, rel=1e-12)
-    assert loop_law(C.THETA2, nu, qv, p, 0.0, False) == nu
+    assert loop_law(CODE["theta2"], nu, qv, p, 0.0, False) == nu
 
 
 def test_harness_rejects_cascaded_loops():

@@ -12,7 +12,7 @@ from f16verify.sim import simulate
 from f16verify.verify.cases import case_dir, load_case
 from f16verify.verify.checks import FAIL, PASS, judge
 from f16verify.verify.metrics import RunContext, compute
-from f16verify.verify.runner import RUNNERS
+from f16verify.sim import fly_inversion
 
 D = math.radians
 SMOOTH = dict(plant=F16(surface="smooth"), derivative_mode="smooth", lift_damping=True,
@@ -88,7 +88,7 @@ def _judge_on(case, check_name, run_name, results):
 def test_gradient_variant_of_the_gamma3_static_case_fails_like_the_thesis():
     case = _static_case()
     runs = {r.name: r for r in case.runs}
-    results = {n: RUNNERS["inversion"](runs[n].setup) for n in ("smooth", "gradient", "gradient_smooth_plant")}
+    results = {n: fly_inversion(runs[n].scenario) for n in ("smooth", "gradient", "gradient_smooth_plant")}
     bounded = "smooth plant + smooth on-board: max |e| / demand over 0.5-5 s is bounded (<= 1)"
     ok, v_smooth = _judge_on(case, bounded, "smooth", results)
     assert ok.verdict == PASS and v_smooth < 1.0

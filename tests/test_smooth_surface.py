@@ -8,7 +8,7 @@ from f16verify.errors import UsageError
 from f16verify.plant import F16, trim
 from f16verify.plant import aerodynamics as A
 from f16verify.plant import smooth as SM
-from f16verify.plant.tables import aero_tables, raw_data
+from f16verify.plant.tables import aero_tables, raw_data, smooth_node_errors
 
 D = math.radians
 
@@ -19,16 +19,19 @@ def smooth_ac():
 
 
 def _grid(ac, alphas, etas, mode, qhat=0.01):
-    out = np.zeros((len(alphas), len(etas), A.N_COEF))
-    tb, c = ac.tables, ac.constants
-    A.coefficient_grid(tb.tab, tb.grid, tb.smooth, np.asarray(alphas, float), np.asarray(etas, float), qhat,
-                       c.cg_arm, c.use_eta_el, mode, out)
-    return out
+    """The coefficient record grid as a plain (alpha, eta, coefficient) array in COEFFICIENTS order."""
+    from numpy.lib import recfunctions
+
+    return recfunctions.structured_to_unstructured(ac.coefficient_grid(alphas, etas, mode, qhat))
+
+
+def _k(name):
+    return A.COEFFICIENTS.index(name)
 
 
 @pytest.mark.parametrize("variant", ["sonneveldt", "russell"])
 def test_spline_passes_through_every_table_entry(variant):
-    errors = SM.node_errors(aero_tables(variant), raw_data(), variant)
+    errors = smooth_node_errors(aero_tables(variant), raw_data(), variant)
     assert len(errors) == 15
     assert max(errors.values()) < 1e-12
 
@@ -37,12 +40,12 @@ def test_total_coefficients_equal_the_tables_at_the_breakpoints(aircraft):
     """At ALPHA1 x DH1 nodes the build-up (2.29)-(2.33) on both surfaces is the same combination of entries."""
     g = aircraft.tables.grid
     alphas, etas = g[0], g[1, :5]
-    sm = _grid(aircraft, alphas, etas, A.SMOOTH)
-    ml = _grid(aircraft, alphas, etas, A.EXACT)
+    sm = _grid(aircraft, alphas, etas, "smooth")
+    ml = _grid(aircraft, alphas, etas, "exact")
     assert np.max(np.abs(sm[:, :, :3] - ml[:, :, :3])) < 1e-12
     # between the breakpoints the surfaces differ (the spline is not the multilinear interpolant)
-    mid = _grid(aircraft, alphas[:-1] + 2.5, etas[:-1] + 5.0, A.SMOOTH)
-    mid_ml = _grid(aircraft, alphas[:-1] + 2.5, etas[:-1] + 5.0, A.EXACT)
+    mid = _grid(aircraft, alphas[:-1] + 2.5, etas[:-1] + 5.0, "smooth")
+    mid_ml = _grid(aircraft, alphas[:-1] + 2.5, etas[:-1] + 5.0, "exact")
     assert np.max(np.abs(mid[:, :, 1] - mid_ml[:, :, 1])) > 1e-3
 
 
@@ -86,13 +89,14 @@ def test_c2_across_breakpoints_and_lef_hold_above_45_deg(aircraft):
     etas = np.array([-20.0, -3.0, 7.0, 18.0])
     eps = 1e-7
     for a0 in (-5.0, 10.0, 30.0, 60.0):
-        left, right = _grid(aircraft, [a0 - eps], etas, A.SMOOTH), _grid(aircraft, [a0], etas, A.SMOOTH)
-        for k, tol in ((A.CZ, 1e-6), (A.CZ_A, 1e-4), (A.CZ_AA, 1e-2), (A.CM_AA, 1e-2)):
+        left, right = _grid(aircraft, [a0 - eps], etas, "smooth"), _grid(aircraft, [a0], etas, "smooth")
+        for k, tol in ((_k("CZ"), 1e-6), (_k("CZ_alpha"), 1e-4), (_k("CZ_alpha2"), 1e-2), (_k("Cm_alpha2"), 1e-2)):
             assert np.max(np.abs(left[..., k] - right[..., k])) < tol
     # the LEF hold (A-06): a slope kink at 45 deg, the value continuous
-    left, right = _grid(aircraft, [45.0 - eps], etas, A.SMOOTH), _grid(aircraft, [45.0], etas, A.SMOOTH)
-    assert np.max(np.abs(left[..., A.CZ] - right[..., A.CZ])) < 1e-6
-    assert np.max(np.abs(left[..., A.CX_A:A.CM_A + 1] - right[..., A.CX_A:A.CM_A + 1])) > 1e-3
+    left, right = _grid(aircraft, [45.0 - eps], etas, "smooth"), _grid(aircraft, [45.0], etas, "smooth")
+    assert np.max(np.abs(left[..., _k("CZ")] - right[..., _k("CZ")])) < 1e-6
+    slopes = slice(_k("CX_alpha"), _k("Cm_alpha") + 1)
+    assert np.max(np.abs(left[..., slopes] - right[..., slopes])) > 1e-3
     # above 45 deg the LEF tables are constant: their cubic cells carry only the 45-deg value
     sc = aircraft.tables.smooth
     for k in (SM.S_ALPHA0 + 0, SM.S_ALPHA0 + 1, SM.S_ALPHA0 + 2, SM.S_ALPHA0 + 6):
@@ -110,7 +114,7 @@ def test_plant_surface_option(smooth_ac, aircraft):
     dx_s, dx_m = smooth_ac.derivatives(x, u), aircraft.derivatives(x, u)
     assert abs(dx_s[2] - dx_m[2]) > 1e-5  # the two surfaces give different moments between breakpoints
     q = smooth_ac.quantities(x, u)  # no derivatives: the aircraft's own surface
-    assert q[-A.N_COEF + A.CM] == pytest.approx(smooth_ac.coefficients(x[1], u[0], x[2], x[0])[2], abs=1e-15)
+    assert q["Cm"] == pytest.approx(smooth_ac.coefficients(x[1], u[0], x[2], x[0])[2], abs=1e-15)
     tp = trim(smooth_ac, 150.0, 5000.0)
     assert tp.residual < 1e-10
     assert np.max(np.abs(smooth_ac.derivatives(tp.state, tp.controls)[:3])) < 1e-9
@@ -120,7 +124,7 @@ def test_smooth_plant_flies_at_trim_with_smooth_onboard_model(smooth_ac):
     from f16verify.sim import simulate
 
     r = simulate(["q1", "V1"], duration=5.0, plant=smooth_ac, derivative_mode="smooth")
-    assert r.completed and r.meta["setup"].plant_surface == "smooth"
+    assert r.completed and r.meta["scenario"].plant.surface == "smooth"
     assert np.max(np.abs(r["q"])) < 1e-9 and np.max(np.abs(r["V"] - 150.0)) < 1e-6
     # the multilinear on-board model on the smooth plant does not start at its own trim
     m = simulate(["q1", "V1"], duration=5.0, plant=smooth_ac, derivative_mode="gradient")
@@ -135,5 +139,5 @@ def test_analytical_inversion_rejects_the_smooth_mode():
     with pytest.raises(UsageError, match="analytical"):
         simulate(["q1"], duration=1.0, derivative_mode="smooth", inversion="analytical")
     with pytest.raises(UsageError, match="analytical"):
-        inversion_test("q1", S.Constant(0.0), sample_time=1e-3, duration=0.1, method="analytical",
+        inversion_test("q1", S.Constant(0.0), sample_time=1e-3, duration=0.1, inversion="analytical",
                        derivative_mode="smooth")

@@ -54,8 +54,8 @@ def test_shipped_cases_all_load():
 
 def test_good_case_loads_with_si_units(tmp_path):
     case = load_case(write(tmp_path, GOOD))
-    sig, relative = case.runs[0].setup["commands"]["alpha2"]
-    assert relative and sig(np.array([1.0]))[0] == pytest.approx(math.radians(2.0))
+    cmd = case.runs[0].scenario.commands["alpha2"]
+    assert cmd.relative and cmd.signal(np.array([1.0]))[0] == pytest.approx(math.radians(2.0))
 
 
 @pytest.mark.parametrize("mutation,pattern", [

@@ -14,84 +14,156 @@ Per loop slot (outermost elevator loop, its inner loop, the velocity loop):
 
 Signal order (no algebraic loop): nu depends on RM/integrator states and measurements, nu_hat
 on plant and actuator states only.
+
+Each slot is a :class:`LoopSlot` built from the loop registry by :func:`loop_slot`, so a
+slot can only carry a loop that exists; what it logs is the record :data:`SLOT_LOG_DTYPE`.
 """
 from __future__ import annotations
 
+from typing import Mapping, NamedTuple
+
+import numpy as np
+
 from .._jit import njit
-from . import codes as C
-from .inversion import loop_law, qdot_allocation, qdot_analytical
+from ..errors import UsageError
+from .error_controller import GAIN_NAMES, error_controller_gains
+from .inversion import ANALYTICAL, loop_law, qdot_allocation, qdot_analytical
+from .loops import PRODUCES_QDOT, PRODUCES_THROTTLE, PRODUCTS, ReferenceModel, loop
 from .onboard import achieved_pseudo_control, measured_outputs
 
-# per-slot values written for logging
-SL_CMD, SL_RM, SL_RM1, SL_RM2, SL_NURM, SL_NU, SL_NUHAT, SL_NUH, SL_E, SL_OUT = range(10)
-N_SLOT_LOG = 10
+MAX_ORDER = 3  # highest relative degree of a loop (gamma3)
+# slots of the flown loops: 0 = outermost elevator loop, 1 = its inner loop, 2 = velocity loop
+N_SLOTS = 3
+SLOT_OUTER, SLOT_INNER, SLOT_VELOCITY = 0, 1, 2
+NO_LOOP = -1  # code of an empty slot
+EXTERNAL = -1  # LoopSlot.commanded_by of a loop commanded from outside (else: the outer slot)
+# controller states per slot: y_RM, y_RM', y_RM'' (first MAX_ORDER) then the integrals of e, e', e''
+N_CTRL_PER_SLOT = 2 * MAX_ORDER
+RM_STATES, INTEGRATOR_STATES = 0, MAX_ORDER  # offsets inside a slot's block
+_QDOT, _THROTTLE = PRODUCTS.index(PRODUCES_QDOT), PRODUCTS.index(PRODUCES_THROTTLE)
+
+
+class LoopSlot(NamedTuple):
+    """One flown loop as the controller kernel reads it (an empty slot has ``code == NO_LOOP``)."""
+
+    code: int  # loop code (fcs.loops.CODE)
+    order: int  # relative degree r
+    output: int  # output code (fcs.loops.OUTPUTS)
+    product: int  # what the law hands on (fcs.loops.PRODUCTS)
+    a: tuple  # RM coefficients (a0, a1, a2), zero beyond r (4.1)
+    kp: tuple  # gains on e, e', e'' (4.9)
+    ki: tuple  # gains on the integrals of e, e', e''
+    pch: bool  # hedge the reference model (4.18)-(4.19)
+    commanded_by: int  # EXTERNAL or the slot whose law commands this loop
+
+
+class LawOptions(NamedTuple):
+    """Options of the laws that are not properties of the on-board model."""
+
+    inversion: int  # ALLOCATION or ANALYTICAL (fcs.inversion.INVERSION_METHODS)
+    nz1_thesis_denominator: bool  # nz1 law with the printed K_alpha - T cos(alpha) (R-13)
+
+
+EMPTY_SLOT = LoopSlot(NO_LOOP, 0, 0, 0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), False, EXTERNAL)
+
+
+def _padded(values) -> tuple:
+    return tuple(float(v) for v in values) + (0.0,) * (MAX_ORDER - len(values))
+
+
+def loop_slot(loop_id: str, gains: Mapping[str, float], reference_model: ReferenceModel, pch: bool,
+              commanded_by: int = EXTERNAL, rd2_integrator_on: str = "de") -> LoopSlot:
+    """The :class:`LoopSlot` of a registry loop with its gains, reference model and PCH switch.
+
+    Raises :class:`UsageError` for an unknown loop, gains that do not fit its relative degree
+    (:func:`.error_controller.error_controller_gains`) or a reference model of the wrong order.
+    """
+    spec = loop(loop_id)
+    if reference_model.order != spec.relative_degree:
+        raise UsageError(f"loop {loop_id}: reference model order {reference_model.order} != relative degree "
+                         f"{spec.relative_degree}")
+    unknown = sorted(set(gains) - set(GAIN_NAMES[spec.relative_degree]))
+    if unknown:
+        raise UsageError(f"loop {loop_id}: unknown gain(s) {', '.join(unknown)}; RD-{spec.relative_degree} gains: "
+                         f"{', '.join(GAIN_NAMES[spec.relative_degree])}")
+    try:
+        kp, ki = error_controller_gains(spec.relative_degree, gains, rd2_integrator_on)
+    except UsageError as exc:
+        raise UsageError(f"loop {loop_id}: {exc}") from None
+    return LoopSlot(spec.code, spec.relative_degree, spec.output_code, spec.product_code,
+                    _padded(reference_model.coefficients), _padded(kp), _padded(ki), bool(pch), int(commanded_by))
+
+
+# what one slot logs at every sample (signal "<loop>.<field>" of the simulation result)
+SLOT_LOG = ("cmd", "rm", "rm_d1", "rm_d2", "nu_rm", "nu", "nu_hat", "nu_hedge", "e", "out")
+SLOT_LOG_DTYPE = np.dtype([(name, np.float64) for name in SLOT_LOG])
 
 
 @njit
-def produces_qdot(code):
-    return code == C.Q1 or code == C.THETA2 or code == C.ALPHA2 or code == C.GAMMA3 or code == C.NZ2
-
-
-@njit
-def controller_stage(xc, ext_cmd, lp, q, p, tabs, inv_method, eta_ddot, hold_eta, hold_dth, y, dxc, slog):
+def controller_stage(xc, ext_cmd, slots, opts, q, p, tabs, eta_ddot, hold_eta, hold_dth, y, dxc, slog):
     """Evaluate all active loops; write controller-state derivatives into ``dxc``.
 
-    Returns ``(eta_cmd, throttle_cmd, ok)``; ``ok`` is False when the q-dot inversion
-    could not invert B_eta (the measured position is then commanded).
+    ``slots``: the :class:`LoopSlot` tuple; ``opts``: :class:`LawOptions`; ``q``/``p``: the
+    on-board model's quantity record and parameters; ``slog``: a ``SLOT_LOG_DTYPE`` array of
+    one record per slot.  Returns ``(eta_cmd, throttle_cmd, ok)``; ``ok`` is False when the
+    q-dot inversion could not invert B_eta (the measured position is then commanded).
     """
     eta_cmd, dth_cmd, ok = hold_eta, hold_dth, True
     handed = 0.0  # command handed from an outer loop to its inner loop
-    for s in range(C.N_SLOTS):
-        base = s * C.N_CTRL_PER_SLOT
-        code = int(lp[s, C.LP_CODE])
-        if code < 0:
-            for j in range(C.N_CTRL_PER_SLOT):
+    for s in range(N_SLOTS):
+        base = s * N_CTRL_PER_SLOT
+        sl = slots[s]
+        if sl.code == NO_LOOP:
+            for j in range(N_CTRL_PER_SLOT):
                 dxc[base + j] = 0.0
             continue
-        r = int(lp[s, C.LP_ORDER])
-        y_cmd = ext_cmd[s] if lp[s, C.LP_CMD_FROM] < 0.0 else handed
-        nu_rm = lp[s, C.LP_A0] * (y_cmd - xc[base])
+        r = sl.order
+        rm = base + RM_STATES
+        integ = base + INTEGRATOR_STATES
+        y_cmd = ext_cmd[s] if sl.commanded_by == EXTERNAL else handed
+        nu_rm = sl.a[0] * (y_cmd - xc[rm])
         if r >= 2:
-            nu_rm -= lp[s, C.LP_A1] * xc[base + 1]
+            nu_rm -= sl.a[1] * xc[rm + 1]
         if r >= 3:
-            nu_rm -= lp[s, C.LP_A2] * xc[base + 2]
-        measured_outputs(code, q, y)
+            nu_rm -= sl.a[2] * xc[rm + 2]
+        measured_outputs(sl.output, q, y)
         nu = nu_rm
-        for j in range(3):
+        for j in range(MAX_ORDER):
             if j < r:
-                e_j = xc[base + j] - y[j]
-                nu += lp[s, C.LP_KP0 + j] * e_j + lp[s, C.LP_KI0 + j] * xc[base + 3 + j]
-                dxc[base + 3 + j] = e_j
+                e_j = xc[rm + j] - y[j]
+                nu += sl.kp[j] * e_j + sl.ki[j] * xc[integ + j]
+                dxc[integ + j] = e_j
             else:
-                dxc[base + 3 + j] = 0.0
-        out = loop_law(code, nu, q, p, eta_ddot, lp[s, C.LP_NZ1_THESIS] > 0.5)
-        nu_hat = achieved_pseudo_control(code, q, p, eta_ddot)
+                dxc[integ + j] = 0.0
+        out = loop_law(sl.code, nu, q, p, eta_ddot, opts.nz1_thesis_denominator)
+        nu_hat = achieved_pseudo_control(sl.output, r, q, p, eta_ddot)
         nu_h = nu - nu_hat
-        for j in range(3):
+        for j in range(MAX_ORDER):
             if j < r - 1:
-                dxc[base + j] = xc[base + j + 1]
+                dxc[rm + j] = xc[rm + j + 1]
             elif j == r - 1:
-                dxc[base + j] = nu_rm - nu_h if lp[s, C.LP_PCH] > 0.5 else nu_rm
+                dxc[rm + j] = nu_rm - nu_h if sl.pch else nu_rm
             else:
-                dxc[base + j] = 0.0
-        if code == C.V1:
+                dxc[rm + j] = 0.0
+        if sl.product == _THROTTLE:
             dth_cmd = out
-        elif produces_qdot(code):
-            if inv_method == C.ANALYTICAL:
+        elif sl.product == _QDOT:
+            if opts.inversion == ANALYTICAL:
                 eta_cmd, ok_s = qdot_analytical(out, q, p, tabs)
             else:
                 eta_cmd, ok_s = qdot_allocation(out, q, p)
             ok = ok and ok_s
         else:
             handed = out
-        slog[s, SL_CMD] = y_cmd
-        slog[s, SL_RM] = xc[base]
-        slog[s, SL_RM1] = xc[base + 1] if r >= 2 else nu_rm - (nu_h if lp[s, C.LP_PCH] > 0.5 else 0.0)
-        slog[s, SL_RM2] = xc[base + 2] if r >= 3 else (dxc[base + 1] if r == 2 else 0.0)
-        slog[s, SL_NURM] = nu_rm
-        slog[s, SL_NU] = nu
-        slog[s, SL_NUHAT] = nu_hat
-        slog[s, SL_NUH] = nu_h
-        slog[s, SL_E] = xc[base] - y[0]
-        slog[s, SL_OUT] = out
+        rec = slog[s]
+        rec.cmd = y_cmd
+        rec.rm = xc[rm]
+        rec.rm_d1 = xc[rm + 1] if r >= 2 else nu_rm - (nu_h if sl.pch else 0.0)
+        rec.rm_d2 = xc[rm + 2] if r >= 3 else (dxc[rm + 1] if r == 2 else 0.0)
+        rec.nu_rm = nu_rm
+        rec.nu = nu
+        rec.nu_hat = nu_hat
+        rec.nu_hedge = nu_h
+        rec.e = xc[rm] - y[0]
+        rec.out = out
     return eta_cmd, dth_cmd, ok

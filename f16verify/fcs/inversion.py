@@ -2,8 +2,9 @@
 
 Each law turns the loop's pseudo-control nu into the input it produces (Sec. 5.2):
 a q command (theta1, alpha1, gamma2, nz1 -> q1), an alpha command (gamma1 -> alpha2),
-a q-dot demand (q1, theta2, alpha2, gamma3, nz2 -> :func:`qdot_inversion`) or a throttle
-command (V1).  Every quantity comes from the on-board model vector ``q`` (Sec. 5.3).
+a q-dot demand (q1, theta2, alpha2, gamma3, nz2 -> :func:`qdot_allocation` or
+:func:`qdot_analytical`) or a throttle command (V1).  Every quantity comes from the on-board
+model's quantity record ``q`` (Sec. 5.3); ``p`` is its :class:`~f16verify.plant.aircraft.AircraftParams`.
 """
 from __future__ import annotations
 
@@ -13,62 +14,73 @@ import numpy as np
 
 from .._jit import njit
 from ..plant import aerodynamics as A
-from ..plant import aircraft as AC
-from . import codes as C
+from ..plant import tables as T
+from .loops import CODE
 from .onboard import gamma3_terms
 
-_ELEVATOR_SEGMENTS = np.array([-25.0, -10.0, 0.0, 10.0, 15.0, 20.0, 25.0])  # DH1 u DH3 [deg]
+# inversion methods of the q-dot demand (3.35)-(3.40): control allocation with the table
+# derivative B_eta, or the "analytical" solution of the tabulated C_m (test only, §3.2.1)
+ALLOCATION, ANALYTICAL = 0, 1
+INVERSION_METHODS = {"allocation": ALLOCATION, "analytical": ANALYTICAL}
+
+_Q1, _V1, _THETA1, _THETA2, _ALPHA1, _ALPHA2 = (CODE[i] for i in ("q1", "V1", "theta1", "theta2", "alpha1", "alpha2"))
+_GAMMA1, _GAMMA2, _GAMMA3, _NZ1, _NZ2 = (CODE[i] for i in ("gamma1", "gamma2", "gamma3", "nz1", "nz2"))
 _RAD = math.pi / 180.0
 
 
 @njit
 def loop_law(code, nu, q, p, eta_ddot, nz1_thesis_denominator):
-    """Output of the loop's inversion for pseudo-control ``nu``.
+    """Output of the inversion of loop ``code`` (:data:`~f16verify.fcs.loops.CODE`) for pseudo-control ``nu``.
 
-    q1, theta2: the q-dot demand itself (3.39), (3.47); V1: throttle command (3.44).
+    q1, theta2: the q-dot demand itself (3.39), (3.47); V1: throttle command (3.44); theta1,
+    alpha1, gamma2, nz1: the q command; gamma1: the alpha command; alpha2, gamma3, nz2: the
+    q-dot demand.  ``eta_ddot`` is the elevator acceleration [rad/s^2] (gamma3/nz2 laws).
+    An unknown code returns NaN (the simulator only builds codes of the registry).
     """
-    m, g = p[AC.P_MASS], p[AC.P_G]
-    v, alpha = q[AC.Q_V], q[AC.Q_ALPHA]
-    gam = q[AC.Q_GAMMA]
-    if code == C.Q1 or code == C.THETA2:
+    m, g = p.mass, p.g
+    v, alpha = q.V, q.alpha
+    gam = q.gamma
+    if code == _Q1 or code == _THETA2:
         return nu
-    if code == C.V1:  # (3.42)-(3.44)
-        demand = m * nu - q[AC.Q_SFX]
-        slope = q[AC.Q_DT_HI] if demand > 0.0 else q[AC.Q_DT_LO]
-        return q[AC.Q_DTH] + demand / (slope * math.cos(alpha))
-    if code == C.THETA1:  # (3.46)
+    if code == _V1:  # (3.42)-(3.44)
+        demand = m * nu - q.sum_Fx
+        slope = q.dT_hi if demand > 0.0 else q.dT_lo
+        return q.throttle + demand / (slope * math.cos(alpha))
+    if code == _THETA1:  # (3.46)
         return nu
-    if code == C.ALPHA1:  # (3.50)
-        return nu - q[AC.Q_SFZ] / (m * v)
-    two_l_sfz = q[AC.Q_VDOT] / v * (2.0 * q[AC.Q_L] + q[AC.Q_SFZ])
-    eta_term = q[AC.Q_ETADOT] * q[AC.Q_LETA]
+    if code == _ALPHA1:  # (3.50)
+        return nu - q.sum_Fz / (m * v)
+    two_l_sfz = q.V_dot / v * (2.0 * q.L + q.sum_Fz)
+    eta_term = q.eta_dot * q.L_eta
     # lift damping L_q q' (zero unless the on-board option keeps it): the q-dot of the
     # measurement in the q-commanding laws, an unknown on both sides in alpha2
-    damp = q[AC.Q_LQ] * q[AC.Q_QDOT]
-    if code == C.ALPHA2:
-        if p[AC.P_LIFT_DAMPING] > 0.5:  # alpha'' = c q' + rest, c = 1 - L_q/(mV)
-            c = 1.0 - q[AC.Q_LQ] / (m * v)
-            return (nu - (q[AC.Q_ADDOT] - c * q[AC.Q_QDOT])) / c
+    damp = q.L_q * q.q_dot
+    if code == _ALPHA2:
+        if p.lift_damping:  # alpha'' = c q' + rest, c = 1 - L_q/(mV)
+            c = 1.0 - q.L_q / (m * v)
+            return (nu - (q.alpha_ddot - c * q.q_dot)) / c
         # (3.58), R-09
-        return nu + (q[AC.Q_ADOT] * q[AC.Q_KALPHA] + two_l_sfz + eta_term
-                     + q[AC.Q_GDOT] * m * g * math.sin(gam)) / (m * v)
-    if code == C.GAMMA1:  # (3.62), R-11
-        return alpha + (nu * m * v - (q[AC.Q_L] + q[AC.Q_T] * math.sin(alpha) - m * g * math.cos(gam))) / q[AC.Q_KALPHA]
-    if code == C.GAMMA2:  # (3.66)
-        return (nu * m * v + q[AC.Q_GDOT] * (q[AC.Q_LA_PART] + q[AC.Q_SFX]) - eta_term - two_l_sfz - damp) / q[AC.Q_KALPHA]
-    if code == C.NZ1:  # (3.77), R-13; option: the printed denominator K_alpha - T cos(alpha)
-        k = q[AC.Q_KALPHA]
+        return nu + (q.alpha_dot * q.K_alpha + two_l_sfz + eta_term
+                     + q.gamma_dot * m * g * math.sin(gam)) / (m * v)
+    if code == _GAMMA1:  # (3.62), R-11
+        return alpha + (nu * m * v - (q.L + q.T * math.sin(alpha) - m * g * math.cos(gam))) / q.K_alpha
+    if code == _GAMMA2:  # (3.66)
+        return (nu * m * v + q.gamma_dot * (q.L_alpha_coef + q.sum_Fx) - eta_term - two_l_sfz - damp) / q.K_alpha
+    if code == _NZ1:  # (3.77), R-13; option: the printed denominator K_alpha - T cos(alpha)
+        k = q.K_alpha
         if nz1_thesis_denominator:
-            k -= q[AC.Q_T] * math.cos(alpha)
-        return (m * g * nu + q[AC.Q_GDOT] * (q[AC.Q_LA_PART] + m * g * math.sin(gam)) - two_l_sfz - eta_term - damp) / k
-    if code == C.NZ2:  # R-14: equivalent gamma''' demand, then the gamma3 law
-        nu = g / v * (nu - q[AC.Q_GDDOT] * (2.0 * q[AC.Q_VDOT] / g - math.sin(gam))
-                      + q[AC.Q_GDOT] ** 2 * math.cos(gam))
+            k -= q.T * math.cos(alpha)
+        return (m * g * nu + q.gamma_dot * (q.L_alpha_coef + m * g * math.sin(gam)) - two_l_sfz - eta_term
+                - damp) / k
+    if code == _NZ2:  # R-14: equivalent gamma''' demand, then the gamma3 law
+        nu = g / v * (nu - q.gamma_ddot * (2.0 * q.V_dot / g - math.sin(gam))
+                      + q.gamma_dot ** 2 * math.cos(gam))
+    elif code != _GAMMA3:
+        return math.nan
     # GAMMA3 (re-derived law of Sec. 5.4.9, R-12): alpha'' demand, then q' = alpha'' + gamma''
     # the on-board option elevator_acceleration_lift off drops L_eta eta'': inverting it would cancel
     # the non-minimum-phase zero of gamma/eta (beyond the thesis, see AircraftConstants)
-    acc = p[AC.P_ETA_ACC_LIFT] > 0.5
-    return (m * v * nu - gamma3_terms(q, p, eta_ddot, acc)) / q[AC.Q_KALPHA] + q[AC.Q_GDDOT]
+    return (m * v * nu - gamma3_terms(q, p, eta_ddot, p.elevator_acceleration_lift)) / q.K_alpha + q.gamma_ddot
 
 
 @njit
@@ -78,37 +90,37 @@ def qdot_allocation(nu_qdot, q, p):
     Returns ``(eta_cmd, ok)``; ``ok`` is False when |B_eta| is too small to invert, in
     which case the measured position is returned (the caller holds and flags).
     """
-    b = q[AC.Q_BETA]
+    b = q.B_eta
     if not abs(b) > 1.0:  # N m/rad; trim values are ~1e5-1e6
-        return q[AC.Q_ETA], False
-    return q[AC.Q_ETA] + (p[AC.P_IYY] * nu_qdot - q[AC.Q_SM]) / b, True
+        return q.eta, False
+    return q.eta + (p.iyy * nu_qdot - q.sum_M) / b, True
 
 
 @njit
 def _cm_at(tabs, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, scratch):
     A.coefficients_kernel(tabs.tab, tabs.grid, tabs.smooth, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, False, 0,
                           scratch)
-    return scratch[A.CM]
+    return scratch.Cm
 
 
 @njit
 def qdot_analytical(nu_qdot, q, p, tabs):
     """"Analytical" q-dot inversion (§3.2.1, test only): solve M(x, eta) + T z_TP = I_yy nu exactly.
 
-    On every elevator segment of DH1 u DH3 the tabulated C_m is at most quadratic in eta
-    (eta_el times a linear table), so the root is found in closed form on the segment where
-    the residual changes sign.  Outside the tabulated range the nearest end is returned with
-    ``ok = False`` (spec 5.4.1).
+    On every elevator segment of the DH3 breakpoints (which contain DH1) the tabulated C_m is
+    at most quadratic in eta (eta_el times a linear table), so the root is found in closed form
+    on the segment where the residual changes sign.  Outside the tabulated range the nearest end
+    is returned with ``ok = False`` (spec 5.4.1).
     """
-    scratch = np.empty(A.N_COEF)
-    qbar_sc = q[AC.Q_QBAR] * p[AC.P_S] * p[AC.P_CBAR]
-    target = (p[AC.P_IYY] * nu_qdot - q[AC.Q_T] * p[AC.P_ZTP]) / qbar_sc
-    a_deg = q[AC.Q_ALPHA] / _RAD
-    qhat, arm, use_el = q[AC.Q_QHAT], p[AC.P_CG_ARM], p[AC.P_ETA_EL] > 0.5
-    segs = _ELEVATOR_SEGMENTS
+    scratch = np.zeros(1, A.COEF_DTYPE)[0]
+    qbar_sc = q.qbar * p.wing_area * p.chord
+    target = (p.iyy * nu_qdot - q.T * p.z_tp) / qbar_sc
+    a_deg = q.alpha / _RAD
+    qhat, arm, use_el = q.qhat, p.cg_arm, p.use_eta_el
+    segs = tabs.grid[T.G_DH3]
     f_lo = _cm_at(tabs, a_deg, segs[0], qhat, arm, use_el, scratch) - target
     best_eta, best_f = segs[0], abs(f_lo)
-    for k in range(segs.shape[0] - 1):
+    for k in range(T.N_DH3 - 1):
         e0, e1 = segs[k], segs[k + 1]
         f_hi = _cm_at(tabs, a_deg, e1, qhat, arm, use_el, scratch) - target
         if abs(f_hi) < best_f:

@@ -51,6 +51,8 @@ class ReferenceModel:
 
 @dataclass(frozen=True)
 class LoopSpec:
+    """What one loop *is* (spec Sec. 5.1-5.2, Tables 3-11): the single source of loop facts."""
+
     id: str
     output: str  # signal name in the simulation result
     quantity: str  # human-readable
@@ -65,6 +67,26 @@ class LoopSpec:
     published: Mapping = field(default_factory=dict)  # raw entry of thesis_tables.json
     gains_source: str | None = None  # "published" (Tables 3-11) | "designed" (designed_gains.json) | None
     design: Mapping = field(default_factory=dict)  # raw entry of designed_gains.json (designed loops)
+
+    @property
+    def code(self) -> int:
+        """The loop's integer code in the compiled kernels (its position in :data:`LOOP_IDS`)."""
+        return CODE[self.id]
+
+    @property
+    def output_code(self) -> int:
+        """Integer code of the measured output (position in :data:`OUTPUTS`)."""
+        return OUTPUTS.index(self.output)
+
+    @property
+    def product_code(self) -> int:
+        """Integer code of what the inversion hands on (position in :data:`PRODUCTS`)."""
+        return PRODUCTS.index(self.produces)
+
+    @property
+    def ends_in_actuator(self) -> bool:
+        """True when the law commands an actuator (q-dot inversion or throttle), not an inner loop."""
+        return self.produces in (PRODUCES_QDOT, PRODUCES_THROTTLE)
 
     @property
     def has_published_gains(self) -> bool:
@@ -89,6 +111,11 @@ _STRUCTURE = {
     "nz1": ("nz", "load factor", 1, PRODUCES_Q, "q1", "elevator"),
     "nz2": ("nz", "load factor", 2, PRODUCES_QDOT, None, "elevator"),
 }
+# integer codes for the compiled kernels, derived from the structure above
+CODE = MappingProxyType({lid: i for i, lid in enumerate(LOOP_IDS)})
+OUTPUTS = tuple(dict.fromkeys(entry[0] for entry in _STRUCTURE.values()))  # q, V, theta, alpha, gamma, nz
+PRODUCTS = (PRODUCES_Q, PRODUCES_ALPHA, PRODUCES_QDOT, PRODUCES_THROTTLE)
+assert tuple(_STRUCTURE) == LOOP_IDS and {e[3] for e in _STRUCTURE.values()} <= set(PRODUCTS)
 
 
 @lru_cache(maxsize=None)

@@ -17,19 +17,32 @@ The controller "measures" u and w_eff (sensor block, §4.3).  ``ideal`` mode: u 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import njit
+from .._jit import ensure_kernels, njit
 
-# parameter vector layout: w0, zeta, u_min, u_max, w_min, w_max, ideal (0/1)
-A_W0, A_ZETA, A_UMIN, A_UMAX, A_WMIN, A_WMAX, A_IDEAL = range(7)
+
+class ActuatorParams(NamedTuple):
+    """One actuator as the compiled kernels read it (:attr:`Actuator.params`)."""
+
+    w0: float  # rad/s
+    zeta: float  # 1
+    u_min: float  # rad or throttle fraction
+    u_max: float
+    rate_min: float  # per second
+    rate_max: float
 
 
 @dataclass(frozen=True)
 class Actuator:
-    """One actuator of Table 1 (positions in rad or throttle fraction, rates per second)."""
+    """One actuator of Table 1 (positions in rad or throttle fraction, rates per second).
+
+    ``ideal`` (u = u_cmd) is what the chapter-3 inversion harness assumes; the closed loop
+    flies the second-order model (2.42) with its limits.
+    """
 
     name: str
     w0: float
@@ -57,13 +70,13 @@ class Actuator:
 
         return control.tf([self.k0], [1.0, self.k1, self.k0])
 
-    def as_array(self) -> np.ndarray:
-        return np.array([self.w0, self.zeta, self.u_min, self.u_max, self.rate_min, self.rate_max,
-                         1.0 if self.ideal else 0.0])
+    @property
+    def params(self) -> ActuatorParams:
+        """The kernel record of this actuator."""
+        return ActuatorParams(float(self.w0), float(self.zeta), float(self.u_min), float(self.u_max),
+                              float(self.rate_min), float(self.rate_max))
 
     def with_ideal(self, ideal: bool = True) -> "Actuator":
-        from dataclasses import replace
-
         return replace(self, ideal=ideal)
 
 
@@ -75,7 +88,7 @@ THROTTLE = Actuator("throttle", 3.0, 1.2, 0.0, 1.0, -0.3, 0.4)
 @njit
 def effective_rate(u, w, p):
     """Rate seen at the output: zero while pushing against a position stop (rule 3)."""
-    if (u >= p[A_UMAX] and w > 0.0) or (u <= p[A_UMIN] and w < 0.0):
+    if (u >= p.u_max and w > 0.0) or (u <= p.u_min and w < 0.0):
         return 0.0
     return w
 
@@ -83,10 +96,10 @@ def effective_rate(u, w, p):
 @njit
 def actuator_derivative(u, w, u_cmd, p):
     """(u', w') of the limited second-order actuator (rules 1-3)."""
-    k0 = p[A_W0] * p[A_W0]
-    k1 = 2.0 * p[A_ZETA] * p[A_W0]
+    k0 = p.w0 * p.w0
+    k1 = 2.0 * p.zeta * p.w0
     acc = k0 * (u_cmd - u) - k1 * w
-    if (w >= p[A_WMAX] and acc > 0.0) or (w <= p[A_WMIN] and acc < 0.0):
+    if (w >= p.rate_max and acc > 0.0) or (w <= p.rate_min and acc < 0.0):
         acc = 0.0
     return effective_rate(u, w, p), acc
 
@@ -94,14 +107,14 @@ def actuator_derivative(u, w, u_cmd, p):
 @njit
 def actuator_clamp(u, w, p):
     """Post-step clamps (rule 4); returns the corrected (u, w)."""
-    if w > p[A_WMAX]:
-        w = p[A_WMAX]
-    elif w < p[A_WMIN]:
-        w = p[A_WMIN]
-    if u > p[A_UMAX]:
-        u, w = p[A_UMAX], 0.0
-    elif u < p[A_UMIN]:
-        u, w = p[A_UMIN], 0.0
+    if w > p.rate_max:
+        w = p.rate_max
+    elif w < p.rate_min:
+        w = p.rate_min
+    if u > p.u_max:
+        u, w = p.u_max, 0.0
+    elif u < p.u_min:
+        u, w = p.u_min, 0.0
     return u, w
 
 
@@ -126,17 +139,48 @@ def simulate_actuator_kernel(p, t, u_cmd, u0, out_u, out_w):
         out_u[k + 1], out_w[k + 1] = u, effective_rate(u, w, p)
 
 
+def actuator_response(actuator: Actuator, t: np.ndarray, command: np.ndarray,
+                      initial: float) -> tuple[np.ndarray, np.ndarray]:
+    """Position and rate of the limited actuator (rules 1-4) under a sampled ``command`` on grid ``t``.
+
+    ``t`` [s], ``command`` and ``initial`` in the actuator's unit (rad or throttle fraction);
+    the command is held over each step.  Returns ``(position, rate)``.
+    """
+    t, command = np.asarray(t, float), np.asarray(command, float)
+    ensure_kernels()
+    pos, rate = np.empty(t.size), np.empty(t.size)
+    simulate_actuator_kernel(actuator.params, t, command, float(initial), pos, rate)
+    return pos, rate
+
+
 def step_response(actuator: Actuator, amplitude: float, *, t_step: float = 1.0, duration: float = 3.0,
                   dt: float = 1e-4, initial: float = 0.0) -> dict[str, np.ndarray]:
-    """Response of the limited actuator to a step from ``initial`` to ``initial + amplitude`` at ``t_step``.
+    """Response of the actuator to a step from ``initial`` to ``initial + amplitude`` at ``t_step``.
 
-    Returns ``t``, ``cmd``, ``position``, ``rate`` (A-09: step at 1 s).
+    Parameters
+    ----------
+    actuator : Actuator
+        :data:`ELEVATOR` (rad) or :data:`THROTTLE` (fraction), or a variant of them.
+    amplitude, initial : float
+        Step size and start value in the actuator's unit.
+    t_step, duration, dt : float
+        Step time, length and sample time of the response [s] (A-09: step at 1 s).
+
+    Returns
+    -------
+    dict
+        ``t``, ``cmd``, ``position``, ``rate`` as numpy arrays.
+
+    Examples
+    --------
+    >>> r = step_response(ELEVATOR, math.radians(5.0), duration=2.0)
+    >>> abs(r["position"][-1] - math.radians(5.0)) < 1e-6
+    True
     """
     n = int(round(duration / dt)) + 1
     t = np.linspace(0.0, duration, n)
     cmd = np.where(t >= t_step - 1e-12, initial + amplitude, initial)
-    pos, rate = np.empty(n), np.empty(n)
     if actuator.ideal:
         return {"t": t, "cmd": cmd, "position": cmd.copy(), "rate": np.gradient(cmd, t)}
-    simulate_actuator_kernel(actuator.as_array(), t, cmd, float(initial), pos, rate)
+    pos, rate = actuator_response(actuator, t, cmd, initial)
     return {"t": t, "cmd": cmd, "position": pos, "rate": rate}

@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .._jit import njit
 from . import tables as T
 from . import smooth as SM
@@ -37,11 +39,13 @@ from .interp import bilin_k, bilin_slopes_k, cell_n, lin_k, lin_row_k
 GRADIENT, EXACT, SMOOTH = 0, 1, 2
 DERIVATIVE_MODES = {"gradient": GRADIENT, "exact": EXACT, "smooth": SMOOTH}
 
-# layout of the coefficient vector written by ``coefficients_kernel``
-(CX, CZ, CM, CX_A, CZ_A, CM_A, CX_E, CZ_E, CM_E,
- CX_AA, CZ_AA, CM_AA, CX_EE, CZ_EE, CM_EE, CX_Q, CZ_Q, CX_AE, CZ_AE, CM_AE) = range(20)
-N_COEF = 20  # CX_Q, CZ_Q: d/d(q_hat) of C_X, C_Z (damping terms of 2.29-2.30); C*_AE: mixed
-# alpha-eta partials (smooth mode only, zero otherwise)
+# the coefficient record written by ``coefficients_kernel`` (per rad; ``_alpha2``/``_eta2`` second
+# partials; ``_qhat``: d/d(q_hat) of C_X, C_Z, the damping terms of (2.29)-(2.30); ``_alpha_eta``:
+# mixed alpha-eta partials, smooth mode only, zero otherwise).  One declaration for kernel and Python.
+COEFFICIENTS = ("CX", "CZ", "Cm", "CX_alpha", "CZ_alpha", "Cm_alpha", "CX_eta", "CZ_eta", "Cm_eta",
+                "CX_alpha2", "CZ_alpha2", "Cm_alpha2", "CX_eta2", "CZ_eta2", "Cm_eta2", "CX_qhat", "CZ_qhat",
+                "CX_alpha_eta", "CZ_alpha_eta", "Cm_alpha_eta")
+COEF_DTYPE = np.dtype([(name, np.float64) for name in COEFFICIENTS])
 
 _D = 180.0 / math.pi
 _D2 = _D * _D
@@ -73,24 +77,26 @@ def _eta_partials(xd_e, zd_e, md, md_e, xd_ee, zd_ee, md_ee, el, el_e, el_ee, ds
 @njit
 def _store_partials(out, cx_a, cz_a, cm_a, cx_e, cz_e, cm_e, cx_aa, cz_aa, cm_aa, cx_ee, cz_ee, cm_ee):
     """Per-degree partials -> per-rad entries of ``out``."""
-    out[CX_A] = cx_a * _D
-    out[CZ_A] = cz_a * _D
-    out[CM_A] = cm_a * _D
-    out[CX_E] = cx_e * _D
-    out[CZ_E] = cz_e * _D
-    out[CM_E] = cm_e * _D
-    out[CX_AA] = cx_aa * _D2
-    out[CZ_AA] = cz_aa * _D2
-    out[CM_AA] = cm_aa * _D2
-    out[CX_EE] = cx_ee * _D2
-    out[CZ_EE] = cz_ee * _D2
-    out[CM_EE] = cm_ee * _D2
+    out.CX_alpha = cx_a * _D
+    out.CZ_alpha = cz_a * _D
+    out.Cm_alpha = cm_a * _D
+    out.CX_eta = cx_e * _D
+    out.CZ_eta = cz_e * _D
+    out.Cm_eta = cm_e * _D
+    out.CX_alpha2 = cx_aa * _D2
+    out.CZ_alpha2 = cz_aa * _D2
+    out.Cm_alpha2 = cm_aa * _D2
+    out.CX_eta2 = cx_ee * _D2
+    out.CZ_eta2 = cz_ee * _D2
+    out.Cm_eta2 = cm_ee * _D2
 
 
 @njit(inline="always")
 def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, out):
-    """Total coefficients (and, if ``want_derivs``, their alpha/eta partials per rad) into ``out``.
+    """Total coefficients (and, if ``want_derivs``, their alpha/eta partials per rad) into the record ``out``.
 
+    ``out`` is any record with the fields of :data:`COEFFICIENTS` (a :data:`COEF_DTYPE` record or
+    the on-board model's quantity record of :mod:`.aircraft`).
     ``tab``/``grid``/``sc`` are the arrays of :class:`~f16verify.plant.tables.AeroTables`.
     ``mode`` = GRADIENT | EXACT (multilinear values) | SMOOTH (spline values and partials).
     The caller guarantees the arguments are inside the envelope.
@@ -120,14 +126,14 @@ def coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta
     cx, cz, cm = _build_up(cxd, czd, cmd, cx0, cz0, cm0, lin_k(tab, T.LEF_X, ia, wa), lin_k(tab, T.LEF_Z, ia, wa),
                            lin_k(tab, T.LEF_M, ia, wa), cxq, czq, cmq, lin_k(tab, T.DCM, ia, wa), ds, eta_el,
                            qhat, cg_arm)
-    out[CX] = cx
-    out[CZ] = cz
-    out[CM] = cm
-    out[CX_Q] = cxq
-    out[CZ_Q] = czq
-    out[CX_AE] = 0.0
-    out[CZ_AE] = 0.0
-    out[CM_AE] = 0.0
+    out.CX = cx
+    out.CZ = cz
+    out.Cm = cm
+    out.CX_qhat = cxq
+    out.CZ_qhat = czq
+    out.CX_alpha_eta = 0.0
+    out.CZ_alpha_eta = 0.0
+    out.Cm_alpha_eta = 0.0
     if not want_derivs:
         return
 
@@ -232,15 +238,15 @@ def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_de
     dcm, dcm_a, dcm_aa = SM.poly1_alpha(sc, a0 + 9, ia, xa)
     cxq, czq, cmq = qx1 + qx2, qz1 + qz2, qm1 + qm2
     cx, cz, cm = _build_up(x_, z_, m_, x0, z0, m0, lx, lz, lm, cxq, czq, cmq, dcm, d_, el, qhat, cg_arm)
-    out[CX] = cx
-    out[CZ] = cz
-    out[CM] = cm
-    out[CX_Q] = cxq
-    out[CZ_Q] = czq
+    out.CX = cx
+    out.CZ = cz
+    out.Cm = cm
+    out.CX_qhat = cxq
+    out.CZ_qhat = czq
     if not want_derivs:
-        out[CX_AE] = 0.0
-        out[CZ_AE] = 0.0
-        out[CM_AE] = 0.0
+        out.CX_alpha_eta = 0.0
+        out.CZ_alpha_eta = 0.0
+        out.Cm_alpha_eta = 0.0
         return
     cx_a, cz_a, cm_a = _build_up(x_a, z_a, m_a, x0_a, z0_a, m0_a, lx_a, lz_a, lm_a, qx1_a + qx2_a, qz1_a + qz2_a,
                                  qm1_a + qm2_a, dcm_a, d_a, el, qhat, cg_arm)
@@ -250,14 +256,15 @@ def _smooth_kernel(sc, xa, ia, ye, ie, y3, i3, qhat, cg_arm, use_eta_el, want_de
                                                           d_e, d_ee, cg_arm)
     cm_ae = z_ae * cg_arm + el * m_ae + el_e * m_a + d_ae
     _store_partials(out, cx_a, cz_a, cm_a, cx_e, cz_e, cm_e, cx_aa, cz_aa, cm_aa, cx_ee, cz_ee, cm_ee)
-    out[CX_AE] = x_ae * _D2
-    out[CZ_AE] = z_ae * _D2
-    out[CM_AE] = cm_ae * _D2
+    out.CX_alpha_eta = x_ae * _D2
+    out.CZ_alpha_eta = z_ae * _D2
+    out.Cm_alpha_eta = cm_ae * _D2
 
 
 @njit
 def coefficient_grid(tab, grid, sc, alphas_deg, etas_deg, qhat, cg_arm, use_eta_el, mode, out):
-    """:func:`coefficients_kernel` with derivatives on a grid: ``out[i, j]`` at (alphas_deg[i], etas_deg[j]).
+    """:func:`coefficients_kernel` with derivatives on a grid: record ``out[i, j]`` (:data:`COEF_DTYPE`)
+    at (alphas_deg[i], etas_deg[j]).
 
     For model-fidelity studies (smooth vs multilinear surfaces); arguments inside the envelope.
     """

@@ -11,33 +11,64 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import njit
+from .._jit import ensure_kernels, njit
 from . import aerodynamics as A
 from . import envelope as E
 from .atmosphere import G0, isa
 from .propulsion import thrust_kernel
 from .tables import AeroTables, EngineTables, aero_tables, engine_tables
 
-# state vector layout
-IV, IALPHA, IQ, ITHETA, IX, IH = range(6)
-N_STATE = 6
+# plant state x = [V, alpha, q, theta, x_e, h] (m/s, rad, rad/s, rad, m, m)
+STATE_NAMES = ("V", "alpha", "q", "theta", "x_e", "h")
+IV, IALPHA, IQ, ITHETA, IX, IH = range(len(STATE_NAMES))
+N_STATE = len(STATE_NAMES)
 
-# parameter vector layout handed to the kernels
-P_MASS, P_S, P_CBAR, P_IYY, P_CG_ARM, P_ZTP, P_G, P_ETA_EL, P_LIFT_DAMPING, P_ETA_ACC_LIFT = range(10)
-N_PARAM = 10
 
-# quantity vector written by ``evaluate`` (the "sensor block" of Fig. 35)
-(Q_V, Q_ALPHA, Q_Q, Q_THETA, Q_H, Q_GAMMA, Q_RHO, Q_SOS, Q_MACH, Q_QBAR, Q_QHAT,
- Q_X, Q_Z, Q_M, Q_D, Q_L, Q_T, Q_DT_LO, Q_DT_HI, Q_SFX, Q_SFZ, Q_SM,
- Q_VDOT, Q_ADOT, Q_QDOT, Q_GDOT, Q_NZ, Q_ETA, Q_ETADOT, Q_DTH,
- Q_LA_PART, Q_LALPHA, Q_LV, Q_LETA, Q_KALPHA, Q_BETA,
- Q_SFZDOT, Q_GDDOT, Q_ADDOT, Q_NZDOT, Q_LAA, Q_LVV, Q_LEE, Q_LQ) = range(44)
-N_QUANT = 44
-Q_COEF = 44  # the coefficients follow (aerodynamics.CX ... CZ_Q)
-N_Q = Q_COEF + A.N_COEF
+class AircraftParams(NamedTuple):
+    """The constants of one aircraft model as the compiled kernels read them (SI).
+
+    Built by :attr:`AircraftConstants.params`; ``cg_arm`` is (x_ref - x_cg)/cbar (I-11).  The
+    last two fields are options of an *on-board* model (see :class:`AircraftConstants`).
+    """
+
+    mass: float  # kg
+    wing_area: float  # m^2
+    chord: float  # m
+    iyy: float  # kg m^2
+    cg_arm: float  # 1, (x_ref - x_cg)/cbar
+    z_tp: float  # m
+    g: float  # m/s^2
+    use_eta_el: bool
+    lift_damping: bool
+    elevator_acceleration_lift: bool
+
+
+# The quantity record written by ``evaluate`` (the "sensor block" of Fig. 35), SI and rad; the
+# aerodynamic coefficients of :data:`aerodynamics.COEFFICIENTS` follow.  Fields from
+# ``L_alpha_coef`` on are partials and the derivative chain (on-board model, ``want_derivs``).
+QUANTITIES = (
+    "V", "alpha", "q", "theta", "h", "gamma",  # state and flight-path angle (2.7)
+    "rho", "a", "mach", "qbar", "qhat",  # atmosphere (2.19)-(2.21), dynamic pressure, q cbar/(2V)
+    "X", "Z", "M", "D", "L", "T",  # aerodynamic forces/moment (2.26)-(2.27), thrust (2.24) [N, N m]
+    "dT_lo", "dT_hi",  # dT/d(throttle) on the lower/upper throttle segment [N]
+    "sum_Fx", "sum_Fz", "sum_M",  # kinematic-frame force sums (2.17), moment (2.18)
+    "V_dot", "alpha_dot", "q_dot", "gamma_dot", "nz",  # (2.34)-(2.36), (2.40), (2.41)
+    "eta", "eta_dot", "throttle",  # actuator outputs the model was evaluated with
+    "L_alpha_coef",  # qbar S (CX_alpha sin a - CZ_alpha cos a): the coefficient part of L_alpha
+    "L_alpha", "L_V", "L_eta", "K_alpha", "B_eta",  # (3.55)-(3.57), (3.60), (3.38)
+    "sum_Fz_dot", "gamma_ddot", "alpha_ddot", "nz_dot",  # derivative chain (3.53), (3.63), (3.51), (3.75)
+    "L_alpha_alpha", "L_VV", "L_eta_eta", "L_q",  # (3.70)-(3.72); lift damping dL/dq (option)
+)
+QUANTITY_DTYPE = np.dtype([(name, np.float64) for name in QUANTITIES + A.COEFFICIENTS])
+
+
+def quantity_record() -> np.void:
+    """A zeroed quantity record (:data:`QUANTITY_DTYPE`) for :func:`evaluate` to fill."""
+    return np.zeros(1, QUANTITY_DTYPE)[0]
 
 
 @dataclass(frozen=True)
@@ -70,13 +101,12 @@ class AircraftConstants:
         """(x_ref - x_cg)/cbar = 0.05 (I-11)."""
         return (self.x_ref - self.x_cg) / self.chord
 
-    def as_array(self) -> np.ndarray:
-        p = np.empty(N_PARAM)
-        p[P_MASS], p[P_S], p[P_CBAR], p[P_IYY] = self.mass, self.wing_area, self.chord, self.iyy
-        p[P_CG_ARM], p[P_ZTP], p[P_G], p[P_ETA_EL] = self.cg_arm, self.z_tp, self.g, float(self.use_eta_el)
-        p[P_LIFT_DAMPING] = float(self.lift_damping)
-        p[P_ETA_ACC_LIFT] = float(self.elevator_acceleration_lift)
-        return p
+    @property
+    def params(self) -> AircraftParams:
+        """The kernel record of these constants."""
+        return AircraftParams(float(self.mass), float(self.wing_area), float(self.chord), float(self.iyy),
+                              float(self.cg_arm), float(self.z_tp), float(self.g), bool(self.use_eta_el),
+                              bool(self.lift_damping), bool(self.elevator_acceleration_lift))
 
 
 @njit
@@ -99,12 +129,13 @@ def check_envelope(alpha, eta, h, mach):
 
 @njit
 def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
-    """Fill ``out`` (layout ``Q_*``) with forces, moments, outputs and, optionally, the
-    partial derivatives used by the inversions.  Returns ``(status, value)``.
+    """Fill the quantity record ``out`` (:data:`QUANTITY_DTYPE`) with forces, moments, outputs and,
+    optionally, the partial derivatives used by the inversions.  Returns ``(status, value)``.
 
-    ``mode`` is the derivative mode of :mod:`.aerodynamics` and with it the value surface:
-    GRADIENT/EXACT evaluate the multilinear tables, SMOOTH the spline surface (a plant
-    evaluation passes its surface's mode with ``want_derivs`` False).
+    ``p`` is an :class:`AircraftParams`, ``tabs``/``eng`` the table arrays; ``mode`` the
+    derivative mode of :mod:`.aerodynamics` and with it the value surface: GRADIENT/EXACT evaluate
+    the multilinear tables, SMOOTH the spline surface (a plant evaluation passes its surface's
+    mode with ``want_derivs`` False).
 
     Kinematic-frame force sums (2.17), moment (2.18), EoM (2.34)-(2.36), outputs (2.40),
     (2.41); lift derivatives (3.55)-(3.57) and second partials (3.70)-(3.72); the
@@ -122,59 +153,59 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     status, bad = check_envelope(alpha, eta, h, mach)
     if status != E.OK:
         return status, bad
-    m, S, cbar, iyy, g = p[P_MASS], p[P_S], p[P_CBAR], p[P_IYY], p[P_G]
+    m, S, cbar, iyy, g = p.mass, p.wing_area, p.chord, p.iyy, p.g
     qbar = 0.5 * rho * v * v
     qhat = q * cbar / (2.0 * v)
-    c = out[Q_COEF:]
     e_deg = min(max(eta * 57.29577951308232, -25.0), 25.0)
-    A.coefficients_kernel(tabs.tab, tabs.grid, tabs.smooth, alpha * 57.29577951308232, e_deg, qhat, p[P_CG_ARM],
-                          p[P_ETA_EL] > 0.5, want_derivs, mode, c)
+    A.coefficients_kernel(tabs.tab, tabs.grid, tabs.smooth, alpha * 57.29577951308232, e_deg, qhat, p.cg_arm,
+                          p.use_eta_el, want_derivs, mode, out)
     sa, ca = math.sin(alpha), math.cos(alpha)
     gamma = theta - alpha
     sg, cg = math.sin(gamma), math.cos(gamma)
-    X = qbar * S * c[A.CX]
-    Z = qbar * S * c[A.CZ]
-    M = qbar * S * cbar * c[A.CM]
+    X = qbar * S * out.CX
+    Z = qbar * S * out.CZ
+    M = qbar * S * cbar * out.Cm
     D = -X * ca - Z * sa  # (2.27)
     L = X * sa - Z * ca
     thrust, dt_lo, dt_hi = thrust_kernel(eng.thrust, eng.grid, h, mach, dth)
     sfx = -D + thrust * ca - m * g * sg  # (2.17)
     sfz = -L - thrust * sa + m * g * cg
-    sm = M + thrust * p[P_ZTP]  # (2.18), (2.25)
+    sm = M + thrust * p.z_tp  # (2.18), (2.25)
     vdot = sfx / m  # (2.34)
     gdot = -sfz / (m * v)  # (2.40)
     adot = q + sfz / (m * v)  # (2.35)
     qdot = sm / iyy  # (2.36)
-    out[Q_V], out[Q_ALPHA], out[Q_Q], out[Q_THETA], out[Q_H] = v, alpha, q, theta, h
-    out[Q_GAMMA], out[Q_RHO], out[Q_SOS], out[Q_MACH], out[Q_QBAR], out[Q_QHAT] = gamma, rho, sos, mach, qbar, qhat
-    out[Q_X], out[Q_Z], out[Q_M], out[Q_D], out[Q_L], out[Q_T] = X, Z, M, D, L, thrust
-    out[Q_DT_LO], out[Q_DT_HI], out[Q_SFX], out[Q_SFZ], out[Q_SM] = dt_lo, dt_hi, sfx, sfz, sm
-    out[Q_VDOT], out[Q_ADOT], out[Q_QDOT], out[Q_GDOT] = vdot, adot, qdot, gdot
-    out[Q_NZ] = (L + thrust * sa) / (m * g)  # (2.41)
-    out[Q_ETA], out[Q_ETADOT], out[Q_DTH] = eta, eta_dot, dth
+    out.V, out.alpha, out.q, out.theta, out.h = v, alpha, q, theta, h
+    out.gamma, out.rho, out.a, out.mach, out.qbar, out.qhat = gamma, rho, sos, mach, qbar, qhat
+    out.X, out.Z, out.M, out.D, out.L, out.T = X, Z, M, D, L, thrust
+    out.dT_lo, out.dT_hi, out.sum_Fx, out.sum_Fz, out.sum_M = dt_lo, dt_hi, sfx, sfz, sm
+    out.V_dot, out.alpha_dot, out.q_dot, out.gamma_dot = vdot, adot, qdot, gdot
+    out.nz = (L + thrust * sa) / (m * g)  # (2.41)
+    out.eta, out.eta_dot, out.throttle = eta, eta_dot, dth
     if not want_derivs:
         return E.OK, 0.0
-    la_part = qbar * S * (c[A.CX_A] * sa - c[A.CZ_A] * ca)
+    la_part = qbar * S * (out.CX_alpha * sa - out.CZ_alpha * ca)
     l_alpha = -D + la_part  # (3.55)
     l_v = 2.0 * L / v  # (3.56)
-    l_eta = qbar * S * (c[A.CX_E] * sa - c[A.CZ_E] * ca)  # (3.57)
+    l_eta = qbar * S * (out.CX_eta * sa - out.CZ_eta * ca)  # (3.57)
     k_alpha = l_alpha + thrust * ca  # (3.60)
     sfz_dot = -(l_alpha * adot + l_v * vdot + l_eta * eta_dot) - thrust * ca * adot - m * g * sg * gdot  # (3.53)
     # dL/dq of the damping terms (q_hat = q cbar/2V); neglected by the thesis (R-10) unless the
     # on-board option ``lift_damping`` keeps L_q q' in (3.54)
-    l_q = qbar * S * cbar / (2.0 * v) * (c[A.CX_Q] * sa - c[A.CZ_Q] * ca) if p[P_LIFT_DAMPING] > 0.5 else 0.0
+    l_q = qbar * S * cbar / (2.0 * v) * (out.CX_qhat * sa - out.CZ_qhat * ca) if p.lift_damping else 0.0
     sfz_dot -= l_q * qdot
     gddot = -sfz_dot / (m * v) + vdot * sfz / (m * v * v)  # (3.63)
-    out[Q_LA_PART], out[Q_LALPHA], out[Q_LV], out[Q_LETA], out[Q_KALPHA] = la_part, l_alpha, l_v, l_eta, k_alpha
-    out[Q_BETA] = qbar * S * cbar * c[A.CM_E]  # (3.38), R-08
-    out[Q_SFZDOT] = sfz_dot
-    out[Q_GDDOT] = gddot
-    out[Q_ADDOT] = sfz_dot / (m * v) - vdot * sfz / (m * v * v) + qdot  # (3.51)
-    out[Q_NZDOT] = v / g * gddot + gdot * (vdot / g - sg)  # (3.75)
-    out[Q_LAA] = qbar * S * (c[A.CX_AA] * sa - c[A.CZ_AA] * ca + 2.0 * c[A.CX_A] * ca + 2.0 * c[A.CZ_A] * sa) - L  # (3.70)
-    out[Q_LVV] = 2.0 * L / (v * v)  # (3.71)
-    out[Q_LEE] = qbar * S * (c[A.CX_EE] * sa - c[A.CZ_EE] * ca)  # (3.72)
-    out[Q_LQ] = l_q
+    out.L_alpha_coef, out.L_alpha, out.L_V, out.L_eta, out.K_alpha = la_part, l_alpha, l_v, l_eta, k_alpha
+    out.B_eta = qbar * S * cbar * out.Cm_eta  # (3.38), R-08
+    out.sum_Fz_dot = sfz_dot
+    out.gamma_ddot = gddot
+    out.alpha_ddot = sfz_dot / (m * v) - vdot * sfz / (m * v * v) + qdot  # (3.51)
+    out.nz_dot = v / g * gddot + gdot * (vdot / g - sg)  # (3.75)
+    out.L_alpha_alpha = qbar * S * (out.CX_alpha2 * sa - out.CZ_alpha2 * ca + 2.0 * out.CX_alpha * ca
+                                    + 2.0 * out.CZ_alpha * sa) - L  # (3.70)
+    out.L_VV = 2.0 * L / (v * v)  # (3.71)
+    out.L_eta_eta = qbar * S * (out.CX_eta2 * sa - out.CZ_eta2 * ca)  # (3.72)
+    out.L_q = l_q
     return E.OK, 0.0
 
 
@@ -182,7 +213,8 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
 def state_derivative(x, eta, dth, p, tabs, eng, surface, work, dx):
     """Equations of motion (2.34)-(2.39) into ``dx``; returns ``(status, value)``.
 
-    ``surface``: the value mode of the flown tables (0 multilinear, ``aerodynamics.SMOOTH``).
+    ``surface``: the value mode of the flown tables (0 multilinear, ``aerodynamics.SMOOTH``);
+    ``work``: a quantity record used as scratch (it holds the evaluation afterwards).
     """
     status, bad = evaluate(x, eta, dth, 0.0, p, tabs, eng, False, surface, work)
     if status != E.OK:
@@ -193,11 +225,11 @@ def state_derivative(x, eta, dth, p, tabs, eng, surface, work, dx):
 
 @njit
 def equations_of_motion(x, work, dx):
-    """State derivative (2.34)-(2.39) into ``dx`` from an :func:`evaluate` result ``work``."""
-    v, gamma = x[IV], work[Q_GAMMA]
-    dx[IV] = work[Q_VDOT]
-    dx[IALPHA] = work[Q_ADOT]
-    dx[IQ] = work[Q_QDOT]
+    """State derivative (2.34)-(2.39) into ``dx`` from an :func:`evaluate` record ``work``."""
+    v, gamma = x[IV], work.gamma
+    dx[IV] = work.V_dot
+    dx[IALPHA] = work.alpha_dot
+    dx[IQ] = work.q_dot
     dx[ITHETA] = x[IQ]  # (2.37)
     dx[IX] = v * math.cos(gamma)  # (2.38)
     dx[IH] = v * math.sin(gamma)  # (2.39), R-06
@@ -208,18 +240,32 @@ SURFACES = {"multilinear": A.GRADIENT, "smooth": A.SMOOTH}
 
 @dataclass(frozen=True)
 class F16:
-    """The F-16 longitudinal aircraft model (plant or on-board copy).
+    """The F-16 longitudinal aircraft model (plant or on-board copy), thesis ch. 2.
 
-    ``variant`` selects the aerodynamic data (``"sonneveldt"`` default, A-05, or
-    ``"russell"``); ``constants`` the App. B data and the A-01/A-03 assumptions.
+    Parameters
+    ----------
+    variant : {"sonneveldt", "russell"}
+        Aerodynamic data (Sonneveldt's by default, A-05).
+    constants : AircraftConstants
+        App. B data (Table 12, SI) and the A-01/A-03 assumptions; the on-board options
+        ``lift_damping`` and ``elevator_acceleration_lift`` ride along (beyond the thesis).
+    surface : {"multilinear", "smooth"}
+        The interpolant of the tables this aircraft *flies* (plant role, trim,
+        :meth:`derivatives`, :meth:`coefficients`, :meth:`quantities` without derivatives):
+        the multilinear tables of §2.1.6 (default) or the interpolating cubic splines of
+        :mod:`.smooth` (beyond the thesis).  As an on-board model the surface follows the
+        derivative mode (``gradient``/``exact``: multilinear, ``smooth``: splines), so
+        ``F16(surface="smooth")`` as plant with derivative mode ``smooth`` isolates derivative
+        quality, and the multilinear plant with mode ``smooth`` adds the model mismatch between
+        the two surfaces.
 
-    ``surface`` (beyond the thesis) is the interpolant of the tables this aircraft *flies*
-    (plant role, trim, :meth:`derivatives`, :meth:`coefficients`, :meth:`quantities` without
-    derivatives): ``"multilinear"`` (default, §2.1.6) or ``"smooth"`` (the interpolating cubic
-    splines of :mod:`.smooth`).  As an on-board model the surface follows the derivative mode
-    (``gradient``/``exact``: multilinear, ``smooth``: splines), so ``F16(surface="smooth")`` as
-    plant with derivative mode ``smooth`` isolates derivative quality, and the multilinear
-    plant with mode ``smooth`` adds the model mismatch between the two surfaces.
+    Examples
+    --------
+    >>> ac = F16()
+    >>> dx = ac.derivatives([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0], [-0.02, 0.2])  # SI, rad
+    >>> q = ac.quantities([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0], [-0.02, 0.2], derivatives="gradient")
+    >>> round(float(q["nz"]), 3), q["K_alpha"] > 0
+    (1.011, True)
     """
 
     variant: str = "sonneveldt"
@@ -247,74 +293,115 @@ class F16:
         return engine_tables()
 
     @property
-    def params(self) -> np.ndarray:
-        return self.constants.as_array()
+    def params(self) -> AircraftParams:
+        """The kernel record of the constants (:class:`AircraftParams`)."""
+        return self.constants.params
 
     def with_constants(self, **changes) -> "F16":
+        """A copy with some :class:`AircraftConstants` fields replaced."""
         return replace(self, constants=replace(self.constants, **changes))
 
     # -- evaluation helpers (Python API; the kernels are used directly in the hot loop) --
-    def quantities(self, x, u, elevator_rate: float = 0.0, derivatives: str | None = None) -> np.ndarray:
-        """Every quantity of the ``Q_*`` layout at state ``x`` and input ``u``.
+    def quantities(self, x, u, elevator_rate: float = 0.0, derivatives: str | None = None) -> np.void:
+        """Every quantity of :data:`QUANTITY_DTYPE` at state ``x`` and input ``u``.
 
-        ``derivatives`` = None (forces only, on this aircraft's ``surface``), ``"gradient"``,
-        ``"exact"`` (multilinear values) or ``"smooth"`` (spline values and partials).
-        Raises :class:`~f16verify.errors.EnvelopeError` outside the envelope.
+        Parameters
+        ----------
+        x : array_like, shape (6,)
+            State [V m/s, alpha rad, q rad/s, theta rad, x_e m, h m].
+        u : array_like, shape (2,)
+            Input [elevator rad, throttle 0..1].
+        elevator_rate : float
+            Measured elevator rate [rad/s] (enters the derivative chain).
+        derivatives : {None, "gradient", "exact", "smooth"}
+            None: forces and outputs only, on this aircraft's ``surface``; otherwise also the
+            partials and the derivative chain of the on-board model in that mode.
+
+        Returns
+        -------
+        numpy.void
+            A record: ``q["nz"]``, ``q["K_alpha"]``, ``q["CX_alpha"]`` ... (SI, rad).
+
+        Raises
+        ------
+        EnvelopeError
+            Outside the validity envelope (spec 2.7.3).
         """
-        out = np.zeros(N_Q)
+        ensure_kernels()
+        out = quantity_record()
         mode = A.DERIVATIVE_MODES[derivatives] if derivatives else self.surface_mode
         status, bad = evaluate(np.asarray(x, float), float(u[0]), float(u[1]), float(elevator_rate),
                                self.params, self.tables, self.engine, derivatives is not None, mode, out)
         E.raise_for_status(status, bad)
         return out
 
-    def coefficients(self, alpha: float, elevator: float, q: float, speed: float) -> tuple[float, float, float]:
-        """Total (C_X, C_Z, C_m) at beta = 0 for alpha, elevator [rad], q [rad/s], V [m/s] (on ``surface``)."""
+    def _coefficient_record(self, alpha: float, elevator: float, q: float, speed: float, derivatives: bool,
+                            mode: int) -> np.void:
         a_deg, e_deg = math.degrees(alpha), math.degrees(elevator)
         if not E.ALPHA_DEG[0] <= a_deg <= E.ALPHA_DEG[1]:
             E.raise_for_status(E.ALPHA, a_deg)
         if not E.ELEVATOR_DEG[0] - 1e-9 <= e_deg <= E.ELEVATOR_DEG[1] + 1e-9:
             E.raise_for_status(E.ELEVATOR, e_deg)
-        out = np.zeros(A.N_COEF)
+        ensure_kernels()
+        out = np.zeros(1, A.COEF_DTYPE)[0]
         qhat = q * self.constants.chord / (2.0 * speed)
         A.coefficients_kernel(self.tables.tab, self.tables.grid, self.tables.smooth, a_deg, e_deg, qhat,
-                              self.constants.cg_arm, self.constants.use_eta_el, False, self.surface_mode, out)
-        return float(out[A.CX]), float(out[A.CZ]), float(out[A.CM])
+                              self.constants.cg_arm, self.constants.use_eta_el, derivatives, mode, out)
+        return out
+
+    def coefficients(self, alpha: float, elevator: float, q: float, speed: float) -> tuple[float, float, float]:
+        """Total (C_X, C_Z, C_m) at beta = 0 on this aircraft's ``surface`` (2.29)-(2.33).
+
+        ``alpha``, ``elevator`` [rad], ``q`` [rad/s], ``speed`` [m/s].
+        """
+        out = self._coefficient_record(alpha, elevator, q, speed, False, self.surface_mode)
+        return float(out["CX"]), float(out["CZ"]), float(out["Cm"])
 
     def coefficient_derivatives(self, alpha: float, elevator: float, q: float, speed: float,
                                 mode: str = "gradient") -> dict[str, float]:
         """Coefficients and their alpha/elevator partials (per rad) in derivative ``mode``.
 
         The values follow the mode (multilinear for ``gradient``/``exact``, splines for
-        ``smooth``); ``*_alpha_eta`` are the mixed partials (smooth mode only, else 0).
+        ``smooth``); ``*_alpha_eta`` are the mixed partials (smooth mode only, else 0).  Keys:
+        :data:`aerodynamics.COEFFICIENTS`.
         """
-        self.coefficients(alpha, elevator, q, speed)  # envelope check
-        out = np.zeros(A.N_COEF)
-        qhat = q * self.constants.chord / (2.0 * speed)
-        A.coefficients_kernel(self.tables.tab, self.tables.grid, self.tables.smooth, math.degrees(alpha),
-                              math.degrees(elevator), qhat,
-                              self.constants.cg_arm, self.constants.use_eta_el, True,
-                              A.DERIVATIVE_MODES[mode], out)
-        names = ("CX", "CZ", "Cm", "CX_alpha", "CZ_alpha", "Cm_alpha", "CX_eta", "CZ_eta", "Cm_eta",
-                 "CX_alpha2", "CZ_alpha2", "Cm_alpha2", "CX_eta2", "CZ_eta2", "Cm_eta2", "CX_qhat", "CZ_qhat",
-                 "CX_alpha_eta", "CZ_alpha_eta", "Cm_alpha_eta")
-        return {n: float(v) for n, v in zip(names, out)}
+        out = self._coefficient_record(alpha, elevator, q, speed, True, A.DERIVATIVE_MODES[mode])
+        return {n: float(out[n]) for n in A.COEFFICIENTS}
+
+    def coefficient_grid(self, alphas_deg, etas_deg, mode: str, qhat: float = 0.0) -> np.ndarray:
+        """Coefficients with their partials on a grid (model-fidelity studies).
+
+        Returns a structured array (:data:`aerodynamics.COEF_DTYPE`) of shape
+        ``(len(alphas_deg), len(etas_deg))``; the arguments [deg] must lie inside the envelope.
+        """
+        alphas, etas = np.asarray(alphas_deg, float), np.asarray(etas_deg, float)
+        ensure_kernels()
+        out = np.zeros((alphas.size, etas.size), A.COEF_DTYPE)
+        tb, c = self.tables, self.constants
+        A.coefficient_grid(tb.tab, tb.grid, tb.smooth, alphas, etas, float(qhat), c.cg_arm, c.use_eta_el,
+                           A.DERIVATIVE_MODES[mode], out)
+        return out
 
     def derivatives(self, x, u) -> np.ndarray:
-        """State derivative dx/dt of (2.34)-(2.39) for ``x = [V, alpha, q, theta, x_e, h]``."""
+        """State derivative dx/dt of (2.34)-(2.39).
+
+        ``x = [V m/s, alpha rad, q rad/s, theta rad, x_e m, h m]``, ``u = [elevator rad,
+        throttle]``; raises :class:`~f16verify.errors.EnvelopeError` outside the envelope.
+        """
+        ensure_kernels()
         dx = np.zeros(N_STATE)
-        work = np.zeros(N_Q)
         status, bad = state_derivative(np.asarray(x, float), float(u[0]), float(u[1]), self.params,
-                                       self.tables, self.engine, self.surface_mode, work, dx)
+                                       self.tables, self.engine, self.surface_mode, quantity_record(), dx)
         E.raise_for_status(status, bad)
         return dx
 
     def thrust(self, altitude: float, mach: float, throttle: float) -> float:
-        """Static thrust [N] (2.24)."""
+        """Static thrust [N] (2.24) at ``altitude`` [m], ``mach``, ``throttle`` (0..1)."""
         if not E.THROTTLE[0] <= throttle <= E.THROTTLE[1]:
             E.raise_for_status(E.THROTTLE_POS, throttle)
         if not E.ALTITUDE_M[0] <= altitude <= E.ALTITUDE_M[1]:
             E.raise_for_status(E.ALTITUDE, altitude)
         if not E.MACH[0] <= mach <= E.MACH[1]:
             E.raise_for_status(E.MACH_NO, mach)
+        ensure_kernels()
         return float(thrust_kernel(self.engine.thrust, self.engine.grid, altitude, mach, throttle)[0])

@@ -30,6 +30,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._jit import ensure_kernels
+from . import smooth as SM
 from .smooth import smooth_coefficients
 
 DATA_FILE = "f16_tp1538.json"
@@ -39,6 +41,7 @@ DATA_FILE = "f16_tp1538.json"
 # the rows of ``grid``: ALPHA1 (20), DH1 (5, padded with NaN), DH3 (7).  Two arrays instead
 # of dozens keep the compiled calls cheap (each array argument is a struct passed by value).
 G_ALPHA, G_DH1, G_DH3 = 0, 1, 2
+N_ALPHA1, N_DH1, N_DH3 = 20, 5, 7  # breakpoints per grid row (the rest is NaN padding)
 # value tables
 CXD, CZD, CMD, DS, ETA_EL = 0, 1, 2, 3, 4
 LEF_X, LEF_Z, LEF_M, XQ, ZQ, MQ, DXQ_LEF, DZQ_LEF, DMQ_LEF, DCM = range(5, 15)
@@ -144,6 +147,9 @@ def aero_tables(variant: str = "sonneveldt") -> AeroTables:
     tabs = d["aero_beta0"]
     son = d["variants"]["sonneveldt"]
     assert np.array_equal(alpha[: alpha2.size], alpha2)
+    # DH1 is a subset of DH3: the DH3 breakpoints delimit every piece of the elevator tables
+    # (the analytical q-dot inversion of fcs/inversion.py solves segment by segment on them)
+    assert np.all(np.isin(dh1, dh3))
     tab = np.zeros((N_TABLES, alpha.size, 7))
     elevator_values, alpha_values = [], []
 
@@ -201,3 +207,41 @@ def engine_tables() -> EngineTables:
     thrust.setflags(write=False)
     grid.setflags(write=False)
     return EngineTables(thrust, grid)
+
+
+def smooth_node_errors(tables: AeroTables, raw: dict, variant: str = "sonneveldt") -> dict[str, float]:
+    """Largest |spline - table entry| at each table's own breakpoints (should be round-off).
+
+    ``tables``: the arrays of :func:`aero_tables`; ``raw``: the data file dict (:func:`raw_data`).
+    The held LEF tables are also checked above 45 deg (ALPHA1 nodes, constant value).
+    """
+    ensure_kernels()
+    sc = tables.smooth
+    bp = raw["breakpoints"]
+    a1 = np.array(bp["ALPHA1"])
+    dh1, dh3 = np.array(bp["DH1"]), np.array(bp["DH3"])
+    tabs, son = raw["aero_beta0"], raw["variants"]["sonneveldt"]
+
+    def at2(k, x, y, i, j):
+        ii, jj = min(i, x.size - 2), min(j, y.size - 2)
+        return SM.poly2(sc, k, ii, x[i] - x[ii], jj, y[j] - y[jj])[0]
+
+    out = {}
+    for k, name in ((SM.S_CXD, "CX"), (SM.S_CZD, "CZ"), (SM.S_CMD, "Cm")):
+        v = np.array(tabs[name]["values"], float)
+        out[name] = max(abs(at2(k, a1, dh1, i, j) - v[i, j]) for i in range(a1.size) for j in range(dh1.size))
+    ds = np.array(son["delta_Cm_ds"]["values"], float) if variant == "sonneveldt" else np.zeros((a1.size, dh3.size))
+    out["delta_Cm_ds"] = max(abs(at2(SM.S_DS, a1, dh3, i, j) - ds[i, j]) for i in range(a1.size) for j in range(dh3.size))
+    el = np.array(tabs["eta_el"]["values"], float)
+    out["eta_el"] = max(abs(SM.poly1_eta(sc, SM.S_ETA_EL, min(j, dh1.size - 2), dh1[j] - dh1[min(j, dh1.size - 2)])[0] - el[j])
+                        for j in range(dh1.size))
+    for n, (name, on_alpha2) in enumerate(_ALPHA_TABLES):
+        src = son[name] if (name == "Cmq" and variant == "sonneveldt") else tabs[name]
+        v = np.array(src["values"], float)
+        err = 0.0
+        for i in range(a1.size):
+            ii = min(i, a1.size - 2)
+            want = v[min(i, v.size - 1)]  # held at the 45-deg value above 45 deg (ALPHA2 tables)
+            err = max(err, abs(SM.poly1_alpha(sc, SM.S_ALPHA0 + n, ii, a1[i] - a1[ii])[0] - want))
+        out[name] = err
+    return out

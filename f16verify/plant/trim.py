@@ -14,10 +14,34 @@ import numpy as np
 
 from ..errors import EnvelopeError, TrimError
 from . import envelope as E
-from .aircraft import F16, IALPHA, IQ, IV, N_STATE, Q_NZ
+from .aircraft import F16, IALPHA, IQ, IV, N_STATE, STATE_NAMES
 
-STATE_NAMES = ("V", "alpha", "q", "theta", "x_e", "h")
 INPUT_NAMES = ("elevator", "throttle")
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """A wings-level flight condition: true airspeed [m/s], altitude [m], flight-path angle [rad].
+
+    The defaults are the trim point of every thesis experiment (A-08: 150 m/s at 5000 m, level).
+    """
+
+    speed: float = 150.0
+    altitude: float = 5000.0
+    gamma: float = 0.0
+
+    def check(self) -> None:
+        """Raise :class:`EnvelopeError` when the condition lies outside the envelope (altitude, Mach)."""
+        if not (math.isfinite(self.altitude) and E.ALTITUDE_M[0] <= self.altitude <= E.ALTITUDE_M[1]):
+            raise EnvelopeError("altitude", self.altitude, *E.ALTITUDE_M, "m")
+        from .atmosphere import atmosphere
+
+        mach = self.speed / atmosphere(self.altitude).speed_of_sound
+        if not (math.isfinite(mach) and E.MACH[0] <= mach <= E.MACH[1]):
+            raise EnvelopeError("Mach number", mach, *E.MACH)
+
+
+A08 = FlightCondition()  # the thesis' trim point
 
 
 @dataclass(frozen=True)
@@ -51,18 +75,43 @@ def _residual(aircraft: F16, z: np.ndarray, speed: float, altitude: float, gamma
 
 def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
          tol: float = 1e-10, max_iter: int = 60) -> TrimPoint:
-    """Trim the aircraft in wings-level flight at ``speed`` [m/s], ``altitude`` [m], ``gamma`` [rad].
+    """Trim the aircraft in wings-level flight (spec Sec. 2.11).
 
-    Raises :class:`EnvelopeError` when the flight condition itself is outside the
-    envelope and :class:`TrimError` when no trim exists inside it.
+    Parameters
+    ----------
+    aircraft : F16
+        The aircraft (its ``surface`` is the one trimmed).
+    speed : float
+        True airspeed [m/s].
+    altitude : float
+        Altitude [m].
+    gamma : float
+        Flight-path angle [rad] (theta = alpha + gamma, q = 0).
+    tol : float
+        Residual norm of (V', alpha', q') to reach [SI].
+    max_iter : int
+        Newton iterations at most.
+
+    Returns
+    -------
+    TrimPoint
+        alpha [rad], elevator [rad], throttle [0..1], the residual and iterations; ``state`` and
+        ``controls`` give the vectors the simulator starts from.
+
+    Raises
+    ------
+    EnvelopeError
+        The flight condition itself is outside the envelope (altitude 0-20 km, Mach 0.1-0.6).
+    TrimError
+        No trim exists inside the envelope.
+
+    Examples
+    --------
+    >>> tp = trim(F16(), 150.0, 5000.0)
+    >>> round(math.degrees(tp.alpha), 4), round(math.degrees(tp.elevator), 4)
+    (4.6539, -1.4431)
     """
-    if not E.ALTITUDE_M[0] <= altitude <= E.ALTITUDE_M[1]:
-        raise EnvelopeError("altitude", altitude, *E.ALTITUDE_M, "m")
-    from .atmosphere import atmosphere
-
-    mach = speed / atmosphere(altitude).speed_of_sound
-    if not E.MACH[0] <= mach <= E.MACH[1]:
-        raise EnvelopeError("Mach number", mach, *E.MACH)
+    FlightCondition(speed, altitude, gamma).check()
     z = np.array([math.radians(5.0), math.radians(-2.0), 0.3])  # A-08 initial guess
     scale = np.array([1.0, 1.0, 1.0 / 1.0])
     lo = np.array([math.radians(E.ALPHA_DEG[0]), math.radians(E.ELEVATOR_DEG[0]), 0.0])
@@ -110,9 +159,29 @@ class Mode:
 
 
 def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6):
-    """Numerical Jacobians (central differences) at a trim point as a python-control StateSpace.
+    """Numerical Jacobians (central differences) of the open-loop plant at a trim point.
 
-    States V, alpha, q, theta, x_e, h; inputs elevator [rad], throttle; outputs = states.
+    Parameters
+    ----------
+    aircraft : F16
+        The aircraft that was trimmed.
+    point : TrimPoint
+        The trim point (:func:`trim`).
+    step : float
+        Relative central-difference step (absolute for x_e: 1 m).
+
+    Returns
+    -------
+    control.StateSpace
+        States V [m/s], alpha [rad], q [rad/s], theta [rad], x_e [m], h [m]; inputs elevator
+        [rad], throttle [1]; outputs = states.
+
+    Examples
+    --------
+    >>> ac = F16()
+    >>> modes = longitudinal_modes(linearise(ac, trim(ac, 150.0, 5000.0)))
+    >>> [m.name for m in modes]
+    ['phugoid', 'short period']
     """
     import control  # imported here: it costs ~1 s and only linearisation needs it
 
@@ -162,4 +231,5 @@ def longitudinal_modes(sys) -> list[Mode]:
 
 
 def trim_nz(aircraft: F16, point: TrimPoint) -> float:
-    return float(aircraft.quantities(point.state, point.controls)[Q_NZ])
+    """Load factor n_z at the trim point (1 in level flight)."""
+    return float(aircraft.quantities(point.state, point.controls)["nz"])

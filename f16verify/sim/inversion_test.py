@@ -31,30 +31,40 @@ laws' eta' term assumes.
 from __future__ import annotations
 
 import math
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._jit import njit
-from ..errors import UsageError
-from ..fcs import codes as C
-from ..fcs.inversion import loop_law, qdot_allocation, qdot_analytical
+from .._jit import ensure_kernels, njit
+from ..fcs.inversion import ALLOCATION, ANALYTICAL, INVERSION_METHODS, loop_law, qdot_allocation, qdot_analytical
 from ..fcs.loops import loop
 from ..plant import aerodynamics as A
 from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.aircraft import F16
-from ..plant.trim import trim
-from .options import check_inversion_options, onboard_model
+from ..plant.trim import A08, trim
 from .rk4 import STAGE_C, combine, stage_state
 from .result import COMPLETED, STOPPED, SimulationResult
+from .scenario import RATE_MODES, InversionScenario
 from .signals import Signal
 
-SUPPORTED = ("q1", "V1", "theta2", "alpha2", "gamma3", "nz2")
-(J_T, J_NU, J_V, J_ALPHA, J_Q, J_THETA, J_H, J_GAMMA, J_NZ, J_DE, J_DTH,
- J_QDOT, J_VDOT, J_ADOT_M, J_GDOT_M, J_NZ_M, J_FLAG) = range(17)
-N_J = 17
-RATE_MODES = {"implicit": 0, "none": 1, "difference": 2}
-RATE_IMPLICIT, RATE_NONE, RATE_DIFFERENCE = 0, 1, 2
+RATE_IMPLICIT, RATE_NONE, RATE_DIFFERENCE = (RATE_MODES[m] for m in ("implicit", "none", "difference"))
+_V1 = loop("V1").code
+# one record per sample; the "_before" fields are plant quantities just before the input update
+# at t_k (F^-_k = F(x_k, u_{k-1})), from which the achieved derivative is differenced
+LOG_DTYPE = np.dtype([(name, np.float64) for name in (
+    "t", "nu", "V", "alpha", "q", "theta", "h", "gamma", "nz", "de", "dth", "q_dot", "V_dot",
+    "alpha_dot_before", "gamma_dot_before", "nz_before")] + [("inversion_flag", np.bool_)])
+SIGNALS = ("t", "nu", "V", "alpha", "q", "theta", "h", "gamma", "nz", "de", "dth", "inversion_flag")
+
+
+class InversionStatus(NamedTuple):
+    """How the harness ended: the last valid sample and, for a stop, why and when."""
+
+    last: int
+    code: int
+    value: float
+    time: float
 
 
 @njit
@@ -75,17 +85,19 @@ def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, kk, tmp):
 
 @njit
 def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, method, rate_mode,
-                       log, status):
-    """Memory-block inversion loop; returns the index of the last valid log row.
+                       log):
+    """Memory-block inversion loop of loop ``code``; returns an :class:`InversionStatus`.
 
     ``mode``: derivative mode (and value surface) of the on-board model; ``plant_mode``: the
-    surface the plant flies (0 multilinear, ``aerodynamics.SMOOTH``).
+    surface the plant flies (0 multilinear, ``aerodynamics.SMOOTH``); ``method``: ALLOCATION or
+    ANALYTICAL; ``rate_mode``: one of :data:`~f16verify.sim.scenario.RATE_MODES`; ``log``: one
+    :data:`LOG_DTYPE` record per sample of ``nu``.
     """
     n = nu.shape[0]
     x = x0.copy()
-    q_ob, q_pl = np.zeros(AC.N_Q), np.zeros(AC.N_Q)
-    work = np.zeros(AC.N_Q)
-    kk, tmp = np.empty((4, 6)), np.empty(6)
+    q_ob, q_pl = np.zeros(1, AC.QUANTITY_DTYPE)[0], np.zeros(1, AC.QUANTITY_DTYPE)[0]
+    work = np.zeros(1, AC.QUANTITY_DTYPE)[0]
+    kk, tmp = np.empty((4, AC.N_STATE)), np.empty(AC.N_STATE)
     eta_1, eta_2, eta_3 = u0[0], u0[0], u0[0]  # eta_{k-1}, eta_{k-2}, eta_{k-3}
     dth_1 = u0[1]
     for k in range(n):
@@ -95,13 +107,12 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             eta_acc = (eta_1 - 2.0 * eta_2 + eta_3) / (hs * hs)
         st, bad = AC.evaluate(x, eta_1, dth_1, eta_rate, p_ob, tabs_ob, eng, True, mode, q_ob)
         if st != E.OK:
-            status[0], status[1], status[2] = st, bad, k * hs
-            return k - 1
+            return InversionStatus(k - 1, st, bad, k * hs)
         ok = True
         eta_k, dth_k = eta_1, dth_1
-        if code == C.V1:
+        if code == _V1:
             dth_k = loop_law(code, nu[k], q_ob, p_ob, 0.0, False)
-        elif rate_mode == RATE_IMPLICIT and method == C.ALLOCATION:
+        elif rate_mode == RATE_IMPLICIT and method == ALLOCATION:
             # solve r(d) = eta_cmd(rate = d/hs) - eta_{k-1} - d = 0 by secant iteration
             d_prev = eta_1 - eta_2
             da, ra = 0.0, 0.0
@@ -120,48 +131,52 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
                 if it >= 1 and (abs(r) <= 1e-15 + 1e-13 * abs(d) or rb == ra):
                     break
             if st != E.OK:
-                status[0], status[1], status[2] = st, bad, k * hs
-                return k - 1
+                return InversionStatus(k - 1, st, bad, k * hs)
         else:
             out = loop_law(code, nu[k], q_ob, p_ob, eta_acc, False)
-            if method == C.ANALYTICAL:
+            if method == ANALYTICAL:
                 eta_k, ok = qdot_analytical(out, q_ob, p_ob, tabs_ob)
             else:
                 eta_k, ok = qdot_allocation(out, q_ob, p_ob)
         # plant quantities just before (u_{k-1}) and after (u_k) the input update at t_k
         st, bad = AC.evaluate(x, eta_1, dth_1, 0.0, p_pl, tabs_pl, eng, False, plant_mode, q_pl)
         if st != E.OK:
-            status[0], status[1], status[2] = st, bad, k * hs
-            return k - 1
+            return InversionStatus(k - 1, st, bad, k * hs)
         row = log[k]
-        row[J_ADOT_M], row[J_GDOT_M], row[J_NZ_M] = q_pl[AC.Q_ADOT], q_pl[AC.Q_GDOT], q_pl[AC.Q_NZ]
+        row.alpha_dot_before, row.gamma_dot_before, row.nz_before = q_pl.alpha_dot, q_pl.gamma_dot, q_pl.nz
         st, bad = AC.state_derivative(x, eta_k, dth_k, p_pl, tabs_pl, eng, plant_mode, q_pl, kk[0])  # RK4 stage 1
         if st != E.OK:
-            status[0], status[1], status[2] = st, bad, k * hs
-            return k - 1
-        row[J_T], row[J_NU] = k * hs, nu[k]
-        row[J_V], row[J_ALPHA], row[J_Q], row[J_THETA], row[J_H] = x[0], x[1], x[2], x[3], x[5]
-        row[J_GAMMA], row[J_NZ], row[J_DE], row[J_DTH] = q_pl[AC.Q_GAMMA], q_pl[AC.Q_NZ], eta_k, dth_k
-        row[J_QDOT], row[J_VDOT] = q_pl[AC.Q_QDOT], q_pl[AC.Q_VDOT]
-        row[J_FLAG] = 0.0 if ok else 1.0
+            return InversionStatus(k - 1, st, bad, k * hs)
+        row.t, row.nu = k * hs, nu[k]
+        row.V, row.alpha, row.q, row.theta, row.h = x[AC.IV], x[AC.IALPHA], x[AC.IQ], x[AC.ITHETA], x[AC.IH]
+        row.gamma, row.nz, row.de, row.dth = q_pl.gamma, q_pl.nz, eta_k, dth_k
+        row.q_dot, row.V_dot = q_pl.q_dot, q_pl.V_dot
+        row.inversion_flag = not ok
         st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, work, kk, tmp)
         if st != E.OK:
-            status[0], status[1], status[2] = st, bad, (k + 1) * hs
-            return k
+            return InversionStatus(k, st, bad, (k + 1) * hs)
         eta_3, eta_2, eta_1, dth_1 = eta_2, eta_1, eta_k, dth_k
-    return n - 1
+    return InversionStatus(n - 1, E.OK, 0.0, 0.0)
 
 
 def _achieved(loop_id: str, rows: np.ndarray, hs: float) -> np.ndarray:
-    """True y^(r) per sample (see the module docstring); NaN where it is not defined."""
+    """True y^(r) per sample (see the module docstring); NaN where it is not defined.
+
+    From the registry: an RD-1 loop and theta2 (whose y'' is q') read the plant derivative of
+    the sample directly; for alpha2, gamma3 and nz2 the derivative one level below depends on
+    the held input, so the achieved derivative is the (r - 1)-th or r-th difference of the
+    plant quantity just before the sample instants.
+    """
+    spec = loop(loop_id)
+    if spec.output == "V":
+        return rows["V_dot"].copy()
+    if spec.output in ("q", "theta"):
+        return rows["q_dot"].copy()
     n = rows.shape[0]
     out = np.full(n, np.nan)
-    if loop_id in ("q1", "theta2"):
-        return rows[:, J_QDOT].copy()
-    if loop_id == "V1":
-        return rows[:, J_VDOT].copy()
-    col, order = {"alpha2": (J_ADOT_M, 1), "gamma3": (J_GDOT_M, 2), "nz2": (J_NZ_M, 2)}[loop_id]
-    f = rows[:, col]
+    f, order = {"alpha": (rows["alpha_dot_before"], spec.relative_degree - 1),
+                "gamma": (rows["gamma_dot_before"], spec.relative_degree - 1),
+                "nz": (rows["nz_before"], spec.relative_degree)}[spec.output]
     if order == 1:
         out[:-1] = np.diff(f) / hs
     else:
@@ -169,61 +184,90 @@ def _achieved(loop_id: str, rows: np.ndarray, hs: float) -> np.ndarray:
     return out
 
 
-def inversion_test(loop_id: str, nu: Signal, *, sample_time: float, duration: float,
-                   method: str = "allocation", derivative_mode: str = "gradient", speed: float = 150.0,
-                   altitude: float = 5000.0, elevator_rate: str = "implicit", plant: F16 | None = None,
-                   onboard: F16 | None = None, lift_damping: bool = False,
-                   elevator_acceleration_lift: bool = True) -> SimulationResult:
-    """Run the chapter-3 inversion test of ``loop_id`` with prescribed pseudo-control ``nu``.
+def fly_inversion(scenario: InversionScenario) -> SimulationResult:
+    """Run one chapter-3 inversion test (spec Sec. 8.2).
 
-    Signals: ``t, nu, achieved, error (= nu - achieved), V, alpha, q, theta, h, gamma, nz,
-    de, dth, inversion_flag``.  ``method``: ``allocation`` | ``analytical`` (q-dot loops only,
-    multilinear on-board tables).  ``derivative_mode``: ``gradient`` | ``exact`` | ``smooth``
-    (on-board model on the spline surface).  ``plant``: the flown aircraft, e.g.
-    ``F16(surface="smooth")``; the "true" derivative is that of the plant's own surface.
-    ``lift_damping``, ``elevator_acceleration_lift``: on-board options as in
-    :func:`f16verify.sim.simulate` (the latter: gamma3/nz2 laws neglect L_eta eta'').
+    Parameters
+    ----------
+    scenario : InversionScenario
+        Loop, prescribed pseudo-control, memory-block sample time, duration and options.
+
+    Returns
+    -------
+    SimulationResult
+        Signals ``t, nu, achieved, error (= nu - achieved), V, alpha, q, theta, h, gamma, nz,
+        de, dth, inversion_flag`` per sample (SI, rad); ``achieved`` is the plant's true y^(r).
     """
-    if loop_id not in SUPPORTED:
-        loop(loop_id)
-        raise UsageError(f"the inversion test runs loops that end in an actuator command: {', '.join(SUPPORTED)} "
-                         f"(cascaded loops are exact by construction, REQ-NDI-09); got {loop_id!r}")
-    check_inversion_options(derivative_mode, method)
-    if method == "analytical" and loop_id == "V1":
-        raise UsageError("the analytical inversion exists for the elevator (q-dot) path only")
-    if elevator_rate not in RATE_MODES:
-        raise UsageError(f"elevator_rate must be one of {', '.join(RATE_MODES)}")
-    plant, onboard = onboard_model(plant, onboard, lift_damping, elevator_acceleration_lift)
-    tp = trim(plant, speed, altitude)
-    n = int(round(duration / sample_time)) + 1
-    t = np.arange(n) * sample_time
-    log = np.zeros((n, N_J))
-    status = np.zeros(3)
-    last = run_inversion_test(C.CODE[loop_id], tp.state, tp.controls, np.asarray(nu(t), float), sample_time,
-                              plant.params, plant.tables, onboard.params, onboard.tables, plant.engine,
-                              A.DERIVATIVE_MODES[derivative_mode], plant.surface_mode, C.INVERSION_METHODS[method],
-                              RATE_MODES[elevator_rate], log, status)
-    rows = log[: last + 1]
-    names = {"t": J_T, "nu": J_NU, "V": J_V, "alpha": J_ALPHA, "q": J_Q, "theta": J_THETA, "h": J_H,
-             "gamma": J_GAMMA, "nz": J_NZ, "de": J_DE, "dth": J_DTH, "inversion_flag": J_FLAG}
-    sig = {k: rows[:, c].copy() for k, c in names.items()}
-    sig["achieved"] = _achieved(loop_id, rows, sample_time)
+    ensure_kernels()
+    plant, onboard = scenario.models()
+    tp = trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
+    hs = scenario.sample_time
+    n = int(round(scenario.duration / hs)) + 1
+    t = np.arange(n) * hs
+    log = np.zeros(n, LOG_DTYPE)
+    status = run_inversion_test(loop(scenario.loop).code, tp.state, tp.controls, np.asarray(scenario.nu(t), float), hs,
+                                plant.params, plant.tables, onboard.params, onboard.tables, plant.engine,
+                                A.DERIVATIVE_MODES[scenario.derivative_mode], plant.surface_mode,
+                                INVERSION_METHODS[scenario.inversion], RATE_MODES[scenario.elevator_rate], log)
+    rows = log[: status.last + 1]
+    sig = {k: rows[k].copy() for k in SIGNALS}
+    sig["achieved"] = _achieved(scenario.loop, rows, hs)
     sig["error"] = sig["nu"] - sig["achieved"]
-    meta = {"loop": loop_id, "sample_time": sample_time, "method": method, "derivative_mode": derivative_mode,
-            "elevator_rate": elevator_rate, "lift_damping": lift_damping, "plant_surface": plant.surface,
-            "elevator_acceleration_lift": elevator_acceleration_lift, "trim": tp}
-    if int(status[0]) != E.OK:
-        return SimulationResult(sig, STOPPED, f"stopped at t = {status[2]:.4f} s: " + E.describe(int(status[0]), status[1]),
-                                float(status[2]), meta)
+    meta = {"scenario": scenario, "trim": tp}
+    if status.code != E.OK:
+        return SimulationResult(sig, STOPPED, f"stopped at t = {status.time:.4f} s: "
+                                + E.describe(status.code, status.value), float(status.time), meta)
     return SimulationResult(sig, COMPLETED, "", None, meta)
 
 
-def rate_feedthrough_gain(aircraft: F16, sample_time: float, speed: float = 150.0, altitude: float = 5000.0) -> float:
+def inversion_test(loop_id: str, nu: Signal, **options: Any) -> SimulationResult:
+    """Run the chapter-3 inversion test of ``loop_id`` with prescribed pseudo-control ``nu``.
+
+    Parameters
+    ----------
+    loop_id : str
+        q1, V1, theta2, alpha2, gamma3 or nz2 (a loop whose law commands an actuator).
+    nu : Signal
+        The pseudo-control (SI units of y^(r), e.g. rad/s^2 for q1).
+    **options
+        Fields of :class:`~f16verify.sim.scenario.InversionScenario`: ``sample_time`` [s] and
+        ``duration`` [s] (required), ``inversion`` (allocation | analytical, q-dot loops only),
+        ``derivative_mode``, ``speed``, ``altitude``, ``elevator_rate``, ``plant``, ``onboard``,
+        ``lift_damping``, ``elevator_acceleration_lift``.
+
+    Returns
+    -------
+    SimulationResult
+        See :func:`fly_inversion`.
+
+    Examples
+    --------
+    >>> import math
+    >>> from f16verify.sim import signals
+    >>> r = inversion_test("q1", signals.Sine(math.radians(20), angular_frequency=3.0), sample_time=1e-3,
+    ...                    duration=1.0, inversion="analytical")
+    >>> float(abs(r["error"]).max()) < 1e-12
+    True
+    """
+    from dataclasses import fields
+
+    valid = {f.name for f in fields(InversionScenario) if f.init} - {"loop", "nu"}
+    unknown = sorted(set(options) - valid)
+    if unknown:
+        from ..errors import UsageError
+
+        raise UsageError(f"unknown inversion-test option(s) {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
+    return fly_inversion(InversionScenario(loop=loop_id, nu=nu, **options))
+
+
+def rate_feedthrough_gain(aircraft: F16, sample_time: float, speed: float = A08.speed,
+                          altitude: float = A08.altitude) -> float:
     """Loop gain I_yy L_eta / (B_eta m V h_s) of the memory loop when eta' is a backward difference.
 
-    |gain| > 1 means the ``elevator_rate="difference"`` harness diverges.
+    ``sample_time`` h_s [s], trim at ``speed`` [m/s] and ``altitude`` [m]; |gain| > 1 means the
+    ``elevator_rate="difference"`` harness diverges.
     """
     tp = trim(aircraft, speed, altitude)
     q = aircraft.quantities(tp.state, tp.controls, 0.0, "gradient")
     c = aircraft.constants
-    return float(c.iyy * q[AC.Q_LETA] / (q[AC.Q_BETA] * c.mass * speed * sample_time))
+    return float(c.iyy * q["L_eta"] / (q["B_eta"] * c.mass * speed * sample_time))

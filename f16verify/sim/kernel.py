@@ -1,70 +1,106 @@
 """Compiled fixed-step RK4 over plant + actuators + flight control system (A-10, spec Sec. 8.1).
 
-Full state: ``[V, alpha, q, theta, x_e, h | eta, eta_rate, dth, dth_rate | controller]``.
-The controller is a continuous-time system evaluated at every RK4 stage (A-10), in the
-order of spec Sec. 8.1: sensor block (on-board model) -> loops outermost to innermost ->
-hedge and RM/integrator derivatives -> actuators -> plant.  After each step the actuator
-clamps of :mod:`f16verify.plant.actuators` apply.  Logged values at t_k are those of the
-first stage of step k (i.e. of the state at t_k).
+Full state (:data:`STATE_NAMES`): ``[V, alpha, q, theta, x_e, h | eta, eta_rate, dth, dth_rate |
+controller]``, the controller block holding per loop slot y_RM, y_RM', y_RM'' and the integrals
+of e, e', e'' (:mod:`f16verify.fcs.controller`).  The controller is a continuous-time system
+evaluated at every RK4 stage (A-10), in the order of spec Sec. 8.1: sensor block (on-board
+model) -> loops outermost to innermost -> hedge and RM/integrator derivatives -> actuators ->
+plant.  After each step the actuator clamps of :mod:`f16verify.plant.actuators` apply.  Logged
+values at t_k are those of the first stage of step k (i.e. of the state at t_k).
+
+Everything constant during a run travels in one :class:`ClosedLoop` record; what is logged is
+declared once in :data:`LOG_DTYPE` (and :data:`~f16verify.fcs.controller.SLOT_LOG_DTYPE` per
+loop slot), read by the kernel and, field by field, by the simulator.
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .._jit import njit
-from ..fcs import codes as C
-from ..fcs.controller import N_SLOT_LOG, controller_stage
+from ..fcs.controller import N_CTRL_PER_SLOT, N_SLOTS, SLOT_LOG_DTYPE, LawOptions, controller_stage
 from ..plant import aircraft as AC
 from ..plant import envelope as E
-from ..plant.actuators import A_UMAX, A_UMIN, actuator_clamp, actuator_derivative, effective_rate
+from ..plant.actuators import ActuatorParams, actuator_clamp, actuator_derivative, effective_rate
+from ..plant.tables import AeroTables, EngineTables
 from .rk4 import STAGE_C, combine, stage_state
 
-I_ETA, I_ETA_RATE, I_DTH, I_DTH_RATE = 6, 7, 8, 9
-I_CTRL = 10
-N_X = I_CTRL + C.N_SLOTS * C.N_CTRL_PER_SLOT
+I_ETA, I_ETA_RATE, I_DTH, I_DTH_RATE = range(AC.N_STATE, AC.N_STATE + 4)
+I_CTRL = AC.N_STATE + 4
+N_X = I_CTRL + N_SLOTS * N_CTRL_PER_SLOT
+STATE_NAMES = AC.STATE_NAMES + ("eta", "eta_rate", "dth", "dth_rate") + tuple(
+    f"slot{s}.{name}" for s in range(N_SLOTS)
+    for name in ("rm", "rm_d1", "rm_d2", "int_e", "int_e_d1", "int_e_d2"))
+assert len(STATE_NAMES) == N_X
 
-(L_T, L_V, L_ALPHA, L_Q, L_THETA, L_XE, L_H, L_GAMMA, L_NZ, L_MACH, L_QBAR,
- L_DE, L_DE_DOT, L_DE_CMD, L_DTH, L_DTH_DOT, L_DTH_CMD, L_THRUST,
- L_VDOT, L_ADOT, L_QDOT, L_GDOT, L_FLAG) = range(23)
-L_SLOTS = 23
-N_LOG = L_SLOTS + C.N_SLOTS * N_SLOT_LOG
+# one record per sample: the signals of the simulation result (SI, rad)
+LOG_DTYPE = np.dtype([(name, np.float64) for name in (
+    "t", "V", "alpha", "q", "theta", "gamma", "nz", "h", "x_e", "mach", "qbar",
+    "de", "de_dot", "de_cmd", "dth", "dth_dot", "dth_cmd", "thrust",
+    "V_dot", "alpha_dot", "q_dot", "gamma_dot")] + [("inversion_flag", np.bool_)])
 
-# status vector: code, offending value, time, flag count
-S_CODE, S_VALUE, S_TIME, S_ALLOC_FLAGS = range(4)
+
+class ClosedLoop(NamedTuple):
+    """Everything the closed-loop kernel reads that stays constant during a run."""
+
+    slots: tuple  # LoopSlot per slot (fcs.controller)
+    law: LawOptions
+    elevator: ActuatorParams
+    throttle: ActuatorParams
+    plant: AC.AircraftParams
+    plant_tables: AeroTables
+    plant_surface: int  # value surface the plant flies (0 multilinear, aerodynamics.SMOOTH)
+    onboard: AC.AircraftParams
+    onboard_tables: AeroTables
+    onboard_mode: int  # derivative mode (and value surface) of the on-board model
+    engine: EngineTables
+    trim_elevator: float  # [rad] commanded while no loop commands the elevator
+    trim_throttle: float  # commanded while no loop commands the throttle
+
+
+class RunStatus(NamedTuple):
+    """How a run ended: the last completed step, the envelope status code and where it stopped."""
+
+    last: int  # index of the last valid log row
+    code: int  # plant.envelope status (OK when the run completed)
+    value: float  # offending value of a stop
+    time: float  # [s] time of a stop
+    inversion_flags: int  # samples whose q-dot inversion could not invert B_eta
 
 
 @njit
 def _clamp(u, p):
-    return min(max(u, p[A_UMIN]), p[A_UMAX])
+    return min(max(u, p.u_min), p.u_max)
 
 
 @njit
-def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode,
-                           inv_method, hold, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
-    """dX/dt of the whole closed loop.  Returns ``(status, value, eta_cmd, dth_cmd, ok)``.
+def closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
+    """dX/dt of the whole closed loop ``m`` (:class:`ClosedLoop`) at state ``xs``.
 
-    ``mode``: derivative mode (and value surface) of the on-board model; ``plant_mode``: the
-    value surface the plant flies (0 multilinear, ``aerodynamics.SMOOTH``).
+    Returns ``(status, value, eta_cmd, dth_cmd, ok)``.  ``qv_ob``/``qv_pl``: quantity records of
+    the on-board model and the plant (scratch, filled here); ``slog``: the per-slot log records.
     """
-    eta = _clamp(xs[I_ETA], act_e)
-    dth = _clamp(xs[I_DTH], act_t)
-    eta_rate = effective_rate(eta, xs[I_ETA_RATE], act_e)
+    eta = _clamp(xs[I_ETA], m.elevator)
+    dth = _clamp(xs[I_DTH], m.throttle)
+    eta_rate = effective_rate(eta, xs[I_ETA_RATE], m.elevator)
     plant_x = xs[:AC.N_STATE]
     # (1) sensor block: on-board model with measured states and actual actuator outputs
-    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, p_ob, tabs_ob, eng, True, mode, qv_ob)
+    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, m.onboard, m.onboard_tables, m.engine, True, m.onboard_mode,
+                          qv_ob)
     if st != E.OK:
         return st, bad, 0.0, 0.0, True
-    _, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd_prev, act_e)
+    _, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd_prev, m.elevator)
     # (2)-(3) loops, hedge, reference models, integrators
-    eta_cmd, dth_cmd, ok = controller_stage(xs[I_CTRL:], ext_cmd, lp, qv_ob, p_ob, tabs_ob, inv_method, eta_acc,
-                                            hold[0], hold[1], y, dx[I_CTRL:], slog)
+    eta_cmd, dth_cmd, ok = controller_stage(xs[I_CTRL:], ext_cmd, m.slots, m.law, qv_ob, m.onboard, m.onboard_tables,
+                                            eta_acc, m.trim_elevator, m.trim_throttle, y, dx[I_CTRL:], slog)
     # (4) actuators
-    dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd, act_e)
-    dx[I_DTH], dx[I_DTH_RATE] = actuator_derivative(dth, xs[I_DTH_RATE], dth_cmd, act_t)
+    dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd, m.elevator)
+    dx[I_DTH], dx[I_DTH_RATE] = actuator_derivative(dth, xs[I_DTH_RATE], dth_cmd, m.throttle)
     # (5) plant ("truth"): equations of motion (2.34)-(2.39)
-    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, p_pl, tabs_pl, eng, False, plant_mode, qv_pl)
+    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, m.plant, m.plant_tables, m.engine, False, m.plant_surface,
+                          qv_pl)
     if st != E.OK:
         return st, bad, eta_cmd, dth_cmd, ok
     AC.equations_of_motion(plant_x, qv_pl, dx)
@@ -72,67 +108,60 @@ def closed_loop_derivative(xs, ext_cmd, lp, act_e, act_t, p_pl, tabs_pl, p_ob, t
 
 
 @njit
-def _log_row(row, t, xs, qv_pl, eta_cmd, dth_cmd, act_e, act_t, ok, slog):
-    row[L_T] = t
-    row[L_V], row[L_ALPHA], row[L_Q], row[L_THETA] = xs[0], xs[1], xs[2], xs[3]
-    row[L_XE], row[L_H] = xs[4], xs[5]
-    row[L_GAMMA], row[L_NZ], row[L_MACH], row[L_QBAR] = qv_pl[AC.Q_GAMMA], qv_pl[AC.Q_NZ], qv_pl[AC.Q_MACH], qv_pl[AC.Q_QBAR]
-    row[L_DE] = xs[I_ETA]
-    row[L_DE_DOT] = effective_rate(xs[I_ETA], xs[I_ETA_RATE], act_e)
-    row[L_DE_CMD] = eta_cmd
-    row[L_DTH] = xs[I_DTH]
-    row[L_DTH_DOT] = effective_rate(xs[I_DTH], xs[I_DTH_RATE], act_t)
-    row[L_DTH_CMD] = dth_cmd
-    row[L_THRUST] = qv_pl[AC.Q_T]
-    row[L_VDOT], row[L_ADOT], row[L_QDOT], row[L_GDOT] = qv_pl[AC.Q_VDOT], qv_pl[AC.Q_ADOT], qv_pl[AC.Q_QDOT], qv_pl[AC.Q_GDOT]
-    row[L_FLAG] = 0.0 if ok else 1.0
-    for s in range(slog.shape[0]):
-        for k in range(slog.shape[1]):
-            row[L_SLOTS + s * N_SLOT_LOG + k] = slog[s, k]
+def _log_row(row, t, xs, qv_pl, eta_cmd, dth_cmd, m, ok):
+    row.t = t
+    row.V, row.alpha, row.q, row.theta = xs[AC.IV], xs[AC.IALPHA], xs[AC.IQ], xs[AC.ITHETA]
+    row.x_e, row.h = xs[AC.IX], xs[AC.IH]
+    row.gamma, row.nz, row.mach, row.qbar = qv_pl.gamma, qv_pl.nz, qv_pl.mach, qv_pl.qbar
+    row.de = xs[I_ETA]
+    row.de_dot = effective_rate(xs[I_ETA], xs[I_ETA_RATE], m.elevator)
+    row.de_cmd = eta_cmd
+    row.dth = xs[I_DTH]
+    row.dth_dot = effective_rate(xs[I_DTH], xs[I_DTH_RATE], m.throttle)
+    row.dth_cmd = dth_cmd
+    row.thrust = qv_pl.T
+    row.V_dot, row.alpha_dot, row.q_dot, row.gamma_dot = qv_pl.V_dot, qv_pl.alpha_dot, qv_pl.q_dot, qv_pl.gamma_dot
+    row.inversion_flag = not ok
 
 
 @njit
-def run_closed_loop(x0, n_steps, dt, cmds, lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode,
-                    inv_method, hold, log, status):
-    """Integrate ``n_steps`` RK4 steps; ``cmds[k, stage, slot]`` holds the external commands at
-    t_k, t_k + dt/2 and t_k + dt.  Returns the number of completed steps (the run stops at
-    the first envelope violation or non-finite value, with the reason in ``status``).
+def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
+    """Integrate ``n_steps`` RK4 steps of the closed loop ``m`` from ``x0``.
+
+    ``cmds[k, stage, slot]`` holds the external commands at t_k, t_k + dt/2 and t_k + dt;
+    ``log`` (:data:`LOG_DTYPE`, n_steps + 1 rows) and ``slot_log`` (``SLOT_LOG_DTYPE``, shape
+    (n_steps + 1, N_SLOTS)) receive the samples.  Returns a :class:`RunStatus`; the run stops
+    at the first envelope violation or non-finite value.
     """
     nx = x0.shape[0]
     xs = x0.copy()
     kk = np.empty((4, nx))  # the four stage derivatives
     tmp = np.empty(nx)
-    qv_ob, qv_pl = np.zeros(AC.N_Q), np.zeros(AC.N_Q)
+    qv_ob, qv_pl = np.zeros(1, AC.QUANTITY_DTYPE)[0], np.zeros(1, AC.QUANTITY_DTYPE)[0]
     y = np.zeros(3)
-    slog = np.zeros((C.N_SLOTS, N_SLOT_LOG))
-    dummy = np.zeros((C.N_SLOTS, N_SLOT_LOG))
-    eta_prev = hold[0]
-    status[S_CODE], status[S_ALLOC_FLAGS] = 0.0, 0.0
+    scratch_log = np.zeros(N_SLOTS, SLOT_LOG_DTYPE)  # stages 2-4 are not logged
+    eta_prev = m.trim_elevator
+    flags = 0
     for k in range(n_steps + 1):
         t = k * dt
-        st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(
-            xs, cmds[k, 0], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode, inv_method, hold,
-            eta_prev, qv_ob, qv_pl, y, slog, kk[0])
+        st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(xs, cmds[k, 0], m, eta_prev, qv_ob, qv_pl, y,
+                                                               slot_log[k], kk[0])
         if st != E.OK:
-            status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t
-            return k - 1
-        _log_row(log[k], t, xs, qv_pl, eta_cmd, dth_cmd, act_e, act_t, ok, slog)
+            return RunStatus(k - 1, st, bad, t, flags)
+        _log_row(log[k], t, xs, qv_pl, eta_cmd, dth_cmd, m, ok)
         if not ok:
-            status[S_ALLOC_FLAGS] += 1.0
+            flags += 1
         if k == n_steps:
             break
         eta_prev = eta_cmd
         for stage in range(3):  # stages 2-4; commands at t_k + dt/2 (twice) and t_k + dt
             stage_state(xs, kk[stage], STAGE_C[stage], dt, tmp)
-            st, bad, eta_prev, _, _ = closed_loop_derivative(
-                tmp, cmds[k, 1 if stage < 2 else 2], lp, act_e, act_t, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode,
-                plant_mode, inv_method, hold, eta_prev, qv_ob, qv_pl, y, dummy, kk[stage + 1])
+            st, bad, eta_prev, _, _ = closed_loop_derivative(tmp, cmds[k, 1 if stage < 2 else 2], m, eta_prev, qv_ob,
+                                                             qv_pl, y, scratch_log, kk[stage + 1])
             if st != E.OK:
-                status[S_CODE], status[S_VALUE], status[S_TIME] = st, bad, t + dt
-                return k
+                return RunStatus(k, st, bad, t + dt, flags)
         if not combine(xs, kk, dt):
-            status[S_CODE], status[S_VALUE], status[S_TIME] = E.NOT_FINITE, math.nan, t + dt
-            return k
-        xs[I_ETA], xs[I_ETA_RATE] = actuator_clamp(xs[I_ETA], xs[I_ETA_RATE], act_e)
-        xs[I_DTH], xs[I_DTH_RATE] = actuator_clamp(xs[I_DTH], xs[I_DTH_RATE], act_t)
-    return n_steps
+            return RunStatus(k, E.NOT_FINITE, math.nan, t + dt, flags)
+        xs[I_ETA], xs[I_ETA_RATE] = actuator_clamp(xs[I_ETA], xs[I_ETA_RATE], m.elevator)
+        xs[I_DTH], xs[I_DTH_RATE] = actuator_clamp(xs[I_DTH], xs[I_DTH_RATE], m.throttle)
+    return RunStatus(n_steps, E.OK, 0.0, 0.0, flags)

@@ -8,36 +8,21 @@ the problem (:class:`~f16verify.errors.CaseError`).
 """
 from __future__ import annotations
 
-import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import CaseError, UsageError
-from ..fcs.loops import LOOP_IDS
-from ..plant import envelope as E
-from ..sim import signals as S
+from ..errors import CaseError
+from .setups import build_setup
+from .toml_schema import Ctx as _Ctx
+from .toml_schema import check_keys as _check_keys
 from .units import factor
 
 KINDS = ("analysis", "actuator", "inversion", "simulation")
-COMMON_SETUP = {"duration": float, "speed": float, "altitude": float, "derivative_mode": str, "lift_damping": bool,
-                "plant_surface": str, "elevator_acceleration_lift": bool}
-SETUP_KEYS = {
-    "simulation": {**COMMON_SETUP, "loops": list, "dt": float, "substeps": int, "gamma_deg": float, "pch": bool,
-                   "inversion": str, "rd2_integrator_on": str, "nz1_thesis_denominator": bool, "commands": dict,
-                   "gains": dict, "reference_models": dict, "plot": list},
-    "inversion": {**COMMON_SETUP, "loop": str, "nu": dict, "sample_time": float, "method": str,
-                  "elevator_rate": str},
-    "actuator": {"actuator": str, "amplitude": float, "unit": str, "initial": float, "t_step": float,
-                 "duration": float, "dt": float, "random_steps": int, "seed": int},
-    "analysis": {"procedure": str, "loops": list},
-}
 TOP_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "thesis_refs": list, "requirements": list,
             "assumptions": list, "findings": list, "section": str, "setup": dict, "runs": list, "checks": list}
 REQUIRED_TOP = ("id", "title", "kind", "purpose", "requirements", "setup", "checks")
-REQUIRED_SETUP = {"simulation": ("loops", "duration"), "inversion": ("loop", "nu", "sample_time", "duration"),
-                  "actuator": ("amplitude", "duration"), "analysis": ("procedure",)}
 CHECK_KEYS = {"requirement": str, "name": str, "metric": str, "run": str, "comparator": str, "threshold": object,
               "unit": str, "reference": object, "expected_deviation": str, "note": str, "params": dict}
 SIGNAL_EXTRA = {"unit": str, "relative": bool}
@@ -60,8 +45,12 @@ class CheckSpec:
 
 @dataclass
 class Run:
+    """One run of a case: its name and the validated run object (a
+    :class:`~f16verify.sim.scenario.Scenario`, :class:`~f16verify.sim.scenario.InversionScenario`,
+    :class:`~f16verify.sim.scenario.ActuatorTest` or :class:`.setups.AnalysisSetup`)."""
+
     name: str
-    setup: dict  # validated, SI units, signals built
+    scenario: Any
 
 
 @dataclass
@@ -78,142 +67,6 @@ class Case:
     section: str
     runs: list[Run]
     checks: list[CheckSpec]
-    raw_setup: dict = field(default_factory=dict)
-
-
-class _Ctx:
-    """Where a problem is (file and key path) for one-line messages."""
-
-    def __init__(self, path: Path | str):
-        self.path = str(path)
-
-    def error(self, key: str, problem: str) -> CaseError:
-        return CaseError(f"{self.path}: {key}: {problem}")
-
-
-def _typecheck(ctx: _Ctx, key: str, value: Any, typ) -> Any:
-    if typ is object:
-        return value
-    if typ is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ctx.error(key, f"expected a number, got {type(value).__name__} {value!r}")
-        if not math.isfinite(value):
-            raise ctx.error(key, f"expected a finite number, got {value!r}")
-        return float(value)
-    if typ is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ctx.error(key, f"expected an integer, got {value!r}")
-        return value
-    if not isinstance(value, typ):
-        raise ctx.error(key, f"expected {typ.__name__}, got {type(value).__name__} {value!r}")
-    return value
-
-
-def _check_keys(ctx: _Ctx, where: str, table: dict, allowed: dict) -> dict:
-    out = {}
-    for key, value in table.items():
-        full = f"{where}.{key}" if where else key
-        if key not in allowed:
-            raise ctx.error(full, f"unknown key; valid keys: {', '.join(sorted(allowed))}")
-        out[key] = _typecheck(ctx, full, value, allowed[key])
-    return out
-
-
-def build_signal(ctx: _Ctx, where: str, table: dict) -> tuple[S.Signal, bool]:
-    """A signal from its case-file table (unit conversion to SI/rad); returns (signal, relative)."""
-    table = dict(table)
-    unit = table.pop("unit", "")
-    relative = table.pop("relative", True)
-    if not isinstance(relative, bool):
-        raise ctx.error(f"{where}.relative", f"expected bool, got {relative!r}")
-    k = factor(unit, f"{ctx.path}: {where}.unit: ")
-    for key in ("value", "amplitude", "offset", "initial"):
-        if key in table:
-            table[key] = _typecheck(ctx, f"{where}.{key}", table[key], float) * k
-    if "values" in table:
-        vals = _typecheck(ctx, f"{where}.values", table["values"], list)
-        table["values"] = [_typecheck(ctx, f"{where}.values", v, float) * k for v in vals]
-    if "times" in table:
-        times = _typecheck(ctx, f"{where}.times", table["times"], list)
-        table["times"] = [_typecheck(ctx, f"{where}.times", v, float) for v in times]
-    for key in ("f0", "f1", "duration", "start", "frequency", "phase", "angular_frequency"):
-        if key in table:
-            table[key] = _typecheck(ctx, f"{where}.{key}", table[key], float)
-    try:
-        return S.from_dict(table), relative
-    except (UsageError, TypeError) as exc:
-        raise ctx.error(where, str(exc)) from None
-
-
-def _command_envelope(ctx: _Ctx, where: str, loop_id: str, sig: S.Signal, relative: bool, setup: dict) -> None:
-    """Reject commands that would ask for a state outside the aerodynamic envelope (spec 2.7.3)."""
-    from ..plant.aircraft import F16
-    from ..plant.atmosphere import atmosphere
-    from ..plant.trim import trim
-
-    lo, hi = sig.extremes()
-    output = {"V1": "V", "alpha1": "alpha", "alpha2": "alpha"}.get(loop_id)
-    if output is None:
-        return
-    base = 0.0
-    speed, altitude = setup.get("speed", 150.0), setup.get("altitude", 5000.0)
-    if relative:
-        if output == "V":
-            base = speed
-        else:
-            try:
-                base = trim(F16(), speed, altitude).alpha
-            except Exception:  # the trim itself is checked when the case runs
-                return
-    if output == "alpha":
-        a_lo, a_hi = (math.radians(v) for v in E.ALPHA_DEG)
-        for v in (base + lo, base + hi):
-            if not a_lo <= v <= a_hi:
-                raise ctx.error(where, f"commands angle of attack {math.degrees(v):.4g} deg, outside the "
-                                       f"aerodynamic envelope [{E.ALPHA_DEG[0]:g}, {E.ALPHA_DEG[1]:g}] deg")
-    else:
-        a = atmosphere(altitude).speed_of_sound
-        for v in (base + lo, base + hi):
-            if not E.MACH[0] <= v / a <= E.MACH[1]:
-                raise ctx.error(where, f"commands V = {v:.4g} m/s, Mach {v / a:.3f}, outside the aerodynamic "
-                                       f"envelope [{E.MACH[0]:g}, {E.MACH[1]:g}]")
-
-
-def _validate_setup(ctx: _Ctx, kind: str, where: str, setup: dict) -> dict:
-    out = _check_keys(ctx, where, setup, SETUP_KEYS[kind])
-    for key in REQUIRED_SETUP[kind]:
-        if key not in out:
-            raise ctx.error(f"{where}.{key}", f"missing required key ({kind} cases need "
-                                              f"{', '.join(REQUIRED_SETUP[kind])})")
-    if "altitude" in out and not E.ALTITUDE_M[0] <= out["altitude"] <= E.ALTITUDE_M[1]:
-        raise ctx.error(f"{where}.altitude", f"{out['altitude']:g} m is outside the envelope [0, 20000] m")
-    if kind == "simulation":
-        for i, lid in enumerate(out.get("loops", [])):
-            if lid not in LOOP_IDS:
-                raise ctx.error(f"{where}.loops[{i}]", f"unknown loop {lid!r}; valid loops: {', '.join(LOOP_IDS)}")
-        cmds = {}
-        for lid, table in out.get("commands", {}).items():
-            if lid not in LOOP_IDS:
-                raise ctx.error(f"{where}.commands.{lid}", f"unknown loop; valid loops: {', '.join(LOOP_IDS)}")
-            if not isinstance(table, dict):
-                raise ctx.error(f"{where}.commands.{lid}", "expected a table with 'kind' and parameters")
-            sig, rel = build_signal(ctx, f"{where}.commands.{lid}", table)
-            _command_envelope(ctx, f"{where}.commands.{lid}", lid, sig, rel, out)
-            cmds[lid] = (sig, rel)
-        out["commands"] = cmds
-        for lid in out.get("gains", {}):
-            if lid not in LOOP_IDS:
-                raise ctx.error(f"{where}.gains.{lid}", f"unknown loop; valid loops: {', '.join(LOOP_IDS)}")
-    elif kind == "inversion":
-        if "loop" in out and out["loop"] not in LOOP_IDS:
-            raise ctx.error(f"{where}.loop", f"unknown loop {out['loop']!r}; valid loops: {', '.join(LOOP_IDS)}")
-        if "nu" in out:
-            out["nu"], _ = build_signal(ctx, f"{where}.nu", out["nu"])
-    elif kind == "actuator":
-        if "actuator" in out and out["actuator"] not in ("elevator", "throttle"):
-            raise ctx.error(f"{where}.actuator", "expected 'elevator' or 'throttle'")
-        factor(out.get("unit", ""), f"{ctx.path}: {where}.unit: ")
-    return out
 
 
 def _check_threshold(ctx: _Ctx, where: str, comparator: str, threshold: Any) -> None:
@@ -275,8 +128,7 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
         merged = {**base, **{k: v for k, v in ov.items() if k != "name"}}
         if isinstance(base.get("commands"), dict) and isinstance(ov.get("commands"), dict):
             merged["commands"] = {**base["commands"], **ov["commands"]}
-        runs.append(Run(str(ov["name"]), _validate_setup(ctx, kind, f"runs[{i}]" if "runs" in top else "setup",
-                                                         merged)))
+        runs.append(Run(str(ov["name"]), build_setup(ctx, kind, f"runs[{i}]" if "runs" in top else "setup", merged)))
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise ctx.error("runs", "run names must be unique")
@@ -313,7 +165,7 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
                                 dict(c.get("params", {}))))
     return Case(top["id"], top["title"], kind, top["purpose"], Path(ctx.path) if ctx.path != "<case>" else None,
                 list(top.get("thesis_refs", [])), list(top["requirements"]), list(top.get("assumptions", [])),
-                list(top.get("findings", [])), top.get("section", ""), runs, checks, base)
+                list(top.get("findings", [])), top.get("section", ""), runs, checks)
 
 
 def case_dir() -> Path:

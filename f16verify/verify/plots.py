@@ -1,30 +1,49 @@
-"""Figures of the verification report (matplotlib, Agg backend, deterministic SVG text)."""
+"""Figures of the verification report (matplotlib's object API, deterministic SVG text).
+
+No pyplot and no global settings: every figure is a ``matplotlib.figure.Figure`` drawn and
+saved inside :func:`style` (a ``matplotlib.rc_context``), so importing this module changes
+nothing and other users of matplotlib in the process keep their settings.
+"""
 from __future__ import annotations
 
 import io
 import math
+from contextlib import contextmanager
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ..fcs.loops import loop
+from ..plant.actuators import ELEVATOR, THROTTLE
 
-from ..fcs.loops import loop  # noqa: E402
-from ..plant.actuators import ELEVATOR, THROTTLE  # noqa: E402
-
-matplotlib.rcParams.update({"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 8,
-                            "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.1,
-                            "figure.dpi": 100, "axes.titlesize": 9, "legend.fontsize": 7})
+STYLE = {"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 8, "axes.grid": True, "grid.alpha": 0.3,
+         "lines.linewidth": 1.1, "figure.dpi": 100, "axes.titlesize": 9, "legend.fontsize": 7}
 
 _DEG = {"q": ("deg/s", True), "alpha": ("deg", True), "theta": ("deg", True), "gamma": ("deg", True),
         "nz": ("g", False), "V": ("m/s", False)}
 
 
+@contextmanager
+def style():
+    """The report's figure settings for the figures drawn and saved inside the block."""
+    import matplotlib
+
+    with matplotlib.rc_context(STYLE):
+        yield
+
+
+def figure(nrows: int, ncols: int, **kwargs):
+    """A new ``Figure`` and its axes (as ``Figure.subplots``); call inside :func:`style`."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=kwargs.pop("figsize", None))
+    return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
 def to_svg(fig) -> str:
+    """The figure as inline SVG text (no XML prolog, no date: the same figure gives the same bytes)."""
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": "f16verify"})
-    plt.close(fig)
+    with style():
+        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": "f16verify"})
     text = buf.getvalue()
     return text[text.index("<svg"):]  # inline: drop the XML prolog and doctype
 
@@ -36,10 +55,15 @@ def _scaled(name, values):
 
 def simulation_figure(result, title: str) -> str:
     """Command vs reference model vs plant per loop; pseudo-controls; actuators with their limits."""
+    with style():
+        return _simulation_figure(result, title)
+
+
+def _simulation_figure(result, title: str) -> str:
     loops = result.meta["loops"]
     t = result.t
     n = len(loops) + 2 + (1 if "V1" in loops else 0)
-    fig, axes = plt.subplots(n, 1, figsize=(7.0, 1.7 * n), sharex=True)
+    fig, axes = figure(n, 1, figsize=(7.0, 1.7 * n), sharex=True)
     k = 0
     for lid in loops:
         out = loop(lid).output
@@ -92,7 +116,12 @@ def simulation_figure(result, title: str) -> str:
 
 def inversion_figure(results: dict, title: str) -> str:
     """Pseudo-control vs achieved derivative and |inversion error| (log scale) for each run."""
-    fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.2), sharex=True)
+    with style():
+        return _inversion_figure(results, title)
+
+
+def _inversion_figure(results: dict, title: str) -> str:
+    fig, axes = figure(2, 1, figsize=(7.0, 4.2), sharex=True)
     for name, r in results.items():
         axes[0].plot(r.t, r["nu"], label=f"{name}: nu")
         axes[0].plot(r.t, r["achieved"], ls="--", label=f"{name}: achieved y^(r)")
@@ -109,8 +138,13 @@ def inversion_figure(results: dict, title: str) -> str:
 
 def actuator_figure(results: dict, title: str) -> str:
     """Command, position and rate with the Table 1 limits; one column per run (own units)."""
+    with style():
+        return _actuator_figure(results, title)
+
+
+def _actuator_figure(results: dict, title: str) -> str:
     n = len(results)
-    fig, axes = plt.subplots(2, n, figsize=(7.0 if n == 1 else 3.6 * n, 3.8), sharex="col", squeeze=False)
+    fig, axes = figure(2, n, figsize=(7.0 if n == 1 else 3.6 * n, 3.8), sharex="col", squeeze=False)
     for col, (name, r) in enumerate(results.items()):
         act = ELEVATOR if r.meta["actuator"] == "elevator" else THROTTLE
         scale, unit = (math.degrees(1.0), "deg") if act is ELEVATOR else (1.0, "-")

@@ -13,14 +13,14 @@ from typing import Callable
 import numpy as np
 
 from ..errors import EnvelopeError
-from ..fcs import codes as C
 from ..fcs.inversion import loop_law
 from ..fcs.loops import all_loops, cascade
+from ..fcs.loops import loop as get_loop
 from ..plant import aircraft as AC
-from ..plant.actuators import ELEVATOR, THROTTLE, simulate_actuator_kernel
+from ..plant.actuators import ELEVATOR, THROTTLE, actuator_response
 from ..plant.aircraft import F16
 from ..plant.atmosphere import G0, N_TR, R_AIR, atmosphere, isa
-from ..plant.trim import trim, trim_nz
+from ..plant.trim import A08, trim, trim_nz
 
 PROCEDURES: dict[str, Callable] = {}
 
@@ -79,20 +79,20 @@ def plant_identities(case) -> ProcedureResult:
         except EnvelopeError:
             continue
         gam = x[3] - x[1]
-        nz_ident = x[0] * q[AC.Q_GDOT] / c.g + math.cos(gam)
-        nz_err = max(nz_err, abs(nz_ident - q[AC.Q_NZ]) / abs(q[AC.Q_NZ]))
-        gam_err = max(gam_err, abs(q[AC.Q_GAMMA] - gam))
-        dl_err = max(dl_err, abs(q[AC.Q_D] ** 2 + q[AC.Q_L] ** 2 - q[AC.Q_X] ** 2 - q[AC.Q_Z] ** 2)
-                     / (q[AC.Q_X] ** 2 + q[AC.Q_Z] ** 2))
+        nz_ident = x[0] * q["gamma_dot"] / c.g + math.cos(gam)
+        nz_err = max(nz_err, abs(nz_ident - q["nz"]) / abs(q["nz"]))
+        gam_err = max(gam_err, abs(q["gamma"] - gam))
+        dl_err = max(dl_err, abs(q["D"] ** 2 + q["L"] ** 2 - q["X"] ** 2 - q["Z"] ** 2)
+                     / (q["X"] ** 2 + q["Z"] ** 2))
         # (2.34)-(2.35) from the kinematic-frame components of gravity and thrust (2.23), (2.24)
         fg = np.array([-c.mass * c.g * math.sin(gam), c.mass * c.g * math.cos(gam)])
-        fp = np.array([q[AC.Q_T] * math.cos(x[1]), -q[AC.Q_T] * math.sin(x[1])])
-        fa = np.array([-q[AC.Q_D], -q[AC.Q_L]])
+        fp = np.array([q["T"] * math.cos(x[1]), -q["T"] * math.sin(x[1])])
+        fa = np.array([-q["D"], -q["L"]])
         f = fg + fp + fa
         dx = ac.derivatives(x, u)
         eom_err = max(eom_err, abs(dx[0] - f[0] / c.mass) / max(1.0, abs(dx[0])),
                       abs(dx[1] - (x[2] + f[1] / (c.mass * x[0]))) / max(1.0, abs(dx[1])),
-                      abs(dx[2] - q[AC.Q_M] / c.iyy) / max(1.0, abs(dx[2])),
+                      abs(dx[2] - q["M"] / c.iyy) / max(1.0, abs(dx[2])),
                       abs(dx[5] - x[0] * math.sin(gam)) / max(1.0, abs(dx[5])))
     x0 = np.array([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0])
     u0 = np.array([-0.02, 0.5])
@@ -108,8 +108,8 @@ def plant_identities(case) -> ProcedureResult:
     table12 = (c.mass, c.wing_area, c.span, c.chord, c.iyy, c.x_cg, c.x_ref, c.h_eng)
     return ProcedureResult(values={
         "nz_identity_rel_error": nz_err, "gamma_identity_error": gam_err, "drag_lift_rel_error": dl_err,
-        "eom_rel_error": eom_err, "thrust_moment_error": abs(qo[AC.Q_SM] - qo[AC.Q_M] - 0.3 * qo[AC.Q_T]),
-        "thrust_moment_default": abs(q0[AC.Q_SM] - q0[AC.Q_M]),
+        "eom_rel_error": eom_err, "thrust_moment_error": abs(qo["sum_M"] - qo["M"] - 0.3 * qo["T"]),
+        "thrust_moment_default": abs(q0["sum_M"] - q0["M"]),
         "table12_exact": table12 == (9295.44, 27.87, 9.144, 3.45, 75673.6, 1.035, 1.2075, 216.9),
         "xcg_fraction": c.x_cg / c.chord, "xref_fraction": c.x_ref / c.chord, "cg_arm": c.cg_arm,
         "thrust_midpoint_rel_error": max(mids),
@@ -120,9 +120,9 @@ def plant_identities(case) -> ProcedureResult:
 def trim_point(case) -> ProcedureResult:
     """REQ-PLT-06: trim at A-08."""
     ac = F16()
-    tp = trim(ac, 150.0, 5000.0)
+    tp = trim(ac, A08.speed, A08.altitude)
     q = ac.quantities(tp.state, tp.controls)
-    return ProcedureResult(values={"residual": tp.residual, "gamma": q[AC.Q_GAMMA], "nz": trim_nz(ac, tp),
+    return ProcedureResult(values={"residual": tp.residual, "gamma": q["gamma"], "nz": trim_nz(ac, tp),
                                    "alpha_deg": math.degrees(tp.alpha), "elevator_deg": math.degrees(tp.elevator),
                                    "throttle": tp.throttle, "iterations": tp.iterations})
 
@@ -162,20 +162,21 @@ def loop_structure(case) -> ProcedureResult:
     """REQ-NDI-12 (loop -> inner loop, relative degree) and REQ-NDI-09 (cascade laws exact)."""
     mismatches = [s.id for s in all_loops() if (s.relative_degree, s.inner) != _EXPECTED_STRUCTURE[s.id]]
     ac = F16()
-    tp = trim(ac, 150.0, 5000.0)
+    tp = trim(ac, A08.speed, A08.altitude)
     x = tp.state.copy()
     x[AC.IQ] = 0.03
     p = ac.params
     nu = 0.0123
     qv = ac.quantities(x, tp.controls, 0.0, "gradient")
-    theta_exact = loop_law(C.THETA1, nu, qv, p, 0.0, False) == nu and loop_law(C.THETA2, nu, qv, p, 0.0, False) == nu
+    theta1, theta2, alpha1 = (get_loop(i).code for i in ("theta1", "theta2", "alpha1"))
+    theta_exact = loop_law(theta1, nu, qv, p, 0.0, False) == nu and loop_law(theta2, nu, qv, p, 0.0, False) == nu
     # alpha1 one shot (lift evaluated at the measured q) and at the fixed point of the law
     one = x.copy()
-    one[AC.IQ] = loop_law(C.ALPHA1, nu, qv, p, 0.0, False)
+    one[AC.IQ] = loop_law(alpha1, nu, qv, p, 0.0, False)
     one_shot = abs(ac.derivatives(one, tp.controls)[AC.IALPHA] - nu) / nu
     fx = x.copy()
     for _ in range(40):
-        fx[AC.IQ] = loop_law(C.ALPHA1, nu, ac.quantities(fx, tp.controls, 0.0, "gradient"), p, 0.0, False)
+        fx[AC.IQ] = loop_law(alpha1, nu, ac.quantities(fx, tp.controls, 0.0, "gradient"), p, 0.0, False)
     fixed = abs(ac.derivatives(fx, tp.controls)[AC.IALPHA] - nu) / nu
     rows = [[s.id, s.quantity, s.relative_degree, s.produces, s.inner or "-", " -> ".join(cascade(s.id))]
             for s in all_loops()]
@@ -188,16 +189,15 @@ def loop_structure(case) -> ProcedureResult:
 
 @procedure
 def actuator_random(case) -> ProcedureResult:
-    """REQ-ACT-03: limits never exceeded under random step commands (both actuators)."""
-    rng = np.random.default_rng(int(case.runs[0].setup.get("seed", 1)))
-    n = int(case.runs[0].setup.get("random_steps", 200))
+    """REQ-ACT-03: limits never exceeded under 200 random step commands (seed 1) on both actuators."""
+    rng = np.random.default_rng(1)
+    n = 200
     hold = 2.0  # s per random command: long enough for the slow throttle to reach its stops
     out = {}
     for act, span in ((ELEVATOR, math.radians(60.0)), (THROTTLE, 2.0)):
         t = np.arange(0.0, n * hold, 1e-3)
         cmd = np.repeat(rng.uniform(-span, span, n), int(round(hold / 1e-3)))[: t.size]
-        pos, rate = np.empty(t.size), np.empty(t.size)
-        simulate_actuator_kernel(act.as_array(), t, cmd, 0.5 * (act.u_min + act.u_max), pos, rate)
+        pos, rate = actuator_response(act, t, cmd, 0.5 * (act.u_min + act.u_max))
         out[f"{act.name}_position_use"] = float(max(pos.max() / act.u_max if act.u_max else 0.0,
                                                     pos.min() / act.u_min if act.u_min else 0.0))
         out[f"{act.name}_position_min"] = float(pos.min())
@@ -212,9 +212,8 @@ def stability(case) -> ProcedureResult:
     from ..analysis import cache, region_figure
     from ..analysis.api import with_region
     from ..analysis.requirements import loop_analysis, loop_region_map, requirement_checks
-    from . import plots  # noqa: F401 - deterministic SVG settings before any figure is drawn
 
-    loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.table is not None]
+    loops = case.runs[0].scenario.loops or [s.id for s in all_loops() if s.table is not None]
     # the checks and the tables below share one pole table and one region per loop (cached per process)
     checks = requirement_checks(case.requirements)
     tables, figures = [], []
@@ -270,13 +269,9 @@ def actuator_poles(case) -> ProcedureResult:
 
 
 # ----------------------------------------------------------------------------- beyond the thesis
-def _coefficient_grid(ac: F16, alphas: np.ndarray, etas: np.ndarray, mode: int, qhat: float) -> np.ndarray:
-    from ..plant import aerodynamics as A
-
-    out = np.zeros((alphas.size, etas.size, A.N_COEF))
-    tb, c = ac.tables, ac.constants
-    A.coefficient_grid(tb.tab, tb.grid, tb.smooth, alphas, etas, qhat, c.cg_arm, c.use_eta_el, mode, out)
-    return out
+def _max_jump(pair: np.ndarray, fields: tuple[str, ...]) -> float:
+    """Largest |difference| of the coefficient fields between the two rows of a one-sided pair."""
+    return max(float(np.max(np.abs(pair[1][f] - pair[0][f]))) for f in fields)
 
 
 @procedure
@@ -290,12 +285,10 @@ def smooth_fidelity(case) -> ProcedureResult:
     envelope, over alpha -10...30 deg and over the region the closed-loop cases fly
     (alpha -5...15, |eta| <= 10 deg).
     """
-    from ..plant import aerodynamics as A
-    from ..plant.smooth import node_errors
-    from ..plant.tables import raw_data
+    from ..plant.tables import raw_data, smooth_node_errors
 
     ac = F16()
-    nodes = node_errors(ac.tables, raw_data(), ac.variant)
+    nodes = smooth_node_errors(ac.tables, raw_data(), ac.variant)
     alphas = np.round(np.arange(-20.0, 90.0 + 1e-9, 0.25), 10)
     etas = np.round(np.arange(-25.0, 25.0 + 1e-9, 0.25), 10)
     everywhere = np.ones((alphas.size, etas.size), bool)
@@ -309,15 +302,15 @@ def smooth_fidelity(case) -> ProcedureResult:
     values["node_error_max"] = max(nodes.values())
     worst = {}
     for qhat in (0.0, 0.01):
-        sm = _coefficient_grid(ac, alphas, etas, A.SMOOTH, qhat)
-        ex = _coefficient_grid(ac, alphas, etas, A.EXACT, qhat)
-        gr = _coefficient_grid(ac, alphas, etas, A.GRADIENT, qhat)
-        for k, n in enumerate(names):
-            for what, ref, idx in (("value", ex, k), ("d/dalpha vs exact", ex, A.CX_A + k),
-                                   ("d/deta vs exact", ex, A.CX_E + k), ("d/dalpha vs gradient", gr, A.CX_A + k),
-                                   ("d/deta vs gradient", gr, A.CX_E + k),
-                                   ("d2/dalpha2 vs gradient", gr, A.CX_AA + k)):
-                d = np.abs(sm[:, :, idx] - ref[:, :, idx])
+        sm = ac.coefficient_grid(alphas, etas, "smooth", qhat)
+        ex = ac.coefficient_grid(alphas, etas, "exact", qhat)
+        gr = ac.coefficient_grid(alphas, etas, "gradient", qhat)
+        for n in names:
+            for what, ref, name in (("value", ex, n), ("d/dalpha vs exact", ex, f"{n}_alpha"),
+                                     ("d/deta vs exact", ex, f"{n}_eta"), ("d/dalpha vs gradient", gr, f"{n}_alpha"),
+                                     ("d/deta vs gradient", gr, f"{n}_eta"),
+                                     ("d2/dalpha2 vs gradient", gr, f"{n}_alpha2")):
+                d = np.abs(sm[name] - ref[name])
                 for region, mask, _ in region_masks:
                     sub = np.where(mask, d, -1.0)
                     i, j = np.unravel_index(np.argmax(sub), sub.shape)
@@ -357,32 +350,29 @@ def smooth_fidelity(case) -> ProcedureResult:
     eps = 1e-7  # deg
     jumps = {0: 0.0, 1: 0.0, 2: 0.0}
     kink45 = 0.0
-    ia_v = (0, 1, 2)
     for a0 in grid[0, 1:-1]:
-        pair = _coefficient_grid(ac, np.array([a0 - eps, a0]), etas, A.SMOOTH, 0.01)
-        dv = np.abs(pair[1] - pair[0])
-        j0 = float(np.max(dv[:, ia_v]))
-        j1 = float(np.max(dv[:, [A.CX_A, A.CZ_A, A.CM_A]]))
-        j2 = float(np.max(dv[:, [A.CX_AA, A.CZ_AA, A.CM_AA]]))
+        pair = ac.coefficient_grid(np.array([a0 - eps, a0]), etas, "smooth", 0.01)
+        j0 = _max_jump(pair, names)
+        j1 = _max_jump(pair, tuple(f"{n}_alpha" for n in names))
+        j2 = _max_jump(pair, tuple(f"{n}_alpha2" for n in names))
         jumps[0] = max(jumps[0], j0)
         if abs(a0 - 45.0) < 1e-9:
             kink45 = j1
             continue
         jumps[1], jumps[2] = max(jumps[1], j1), max(jumps[2], j2)
     for e0 in (-10.0, 0.0, 10.0, 15.0, 20.0):
-        pair = np.stack([_coefficient_grid(ac, alphas, np.array([e]), A.SMOOTH, 0.01)[:, 0] for e in (e0 - eps, e0)])
-        dv = np.abs(pair[1] - pair[0])
-        jumps[0] = max(jumps[0], float(np.max(dv[:, ia_v])))
-        jumps[1] = max(jumps[1], float(np.max(dv[:, [A.CX_E, A.CZ_E, A.CM_E]])))
-        jumps[2] = max(jumps[2], float(np.max(dv[:, [A.CX_EE, A.CZ_EE, A.CM_EE]])))
+        pair = np.stack([ac.coefficient_grid(alphas, np.array([e]), "smooth", 0.01)[:, 0] for e in (e0 - eps, e0)])
+        jumps[0] = max(jumps[0], _max_jump(pair, names))
+        jumps[1] = max(jumps[1], _max_jump(pair, tuple(f"{n}_eta" for n in names)))
+        jumps[2] = max(jumps[2], _max_jump(pair, tuple(f"{n}_eta2" for n in names)))
     values["jump_value_max"], values["jump_first_max"], values["jump_second_max"] = jumps[0], jumps[1], jumps[2]
     values["lef_hold_slope_jump_45deg"] = kink45
 
     # the trim of A-08 on both surfaces (what the model-mismatch runs start from)
     ml, smooth = F16(), F16(surface="smooth")
-    tp, ts = trim(ml, 150.0, 5000.0), trim(smooth, 150.0, 5000.0)
-    c_ml = ml.coefficients(tp.alpha, tp.elevator, 0.0, 150.0)
-    c_sm = smooth.coefficients(tp.alpha, tp.elevator, 0.0, 150.0)
+    tp, ts = trim(ml, A08.speed, A08.altitude), trim(smooth, A08.speed, A08.altitude)
+    c_ml = ml.coefficients(tp.alpha, tp.elevator, 0.0, A08.speed)
+    c_sm = smooth.coefficients(tp.alpha, tp.elevator, 0.0, A08.speed)
     values.update({"trim_dCm": c_sm[2] - c_ml[2], "trim_dCZ": c_sm[1] - c_ml[1], "trim_dCX": c_sm[0] - c_ml[0],
                    "trim_dalpha_deg": math.degrees(ts.alpha - tp.alpha),
                    "trim_delevator_deg": math.degrees(ts.elevator - tp.elevator)})
@@ -404,22 +394,28 @@ def smooth_fidelity(case) -> ProcedureResult:
 
 def _smooth_figure(ac: F16):
     """C_Z and C_m against alpha at eta = 0 and -10 deg: values, first and second alpha-partials per mode."""
-    from ..plant import aerodynamics as A
-    from .plots import plt, to_svg
+    from .plots import style
+
+    with style():
+        return _draw_smooth_figure(ac)
+
+
+def _draw_smooth_figure(ac: F16):
+    from .plots import figure, to_svg
 
     alphas = np.round(np.arange(-20.0, 60.0 + 1e-9, 0.1), 10)
     etas = np.array([0.0, -10.0])
-    grids = {m: _coefficient_grid(ac, alphas, etas, code, 0.0)
-             for m, code in (("multilinear / exact", A.EXACT), ("gradient tables", A.GRADIENT), ("smooth", A.SMOOTH))}
-    fig, axes = plt.subplots(3, 2, figsize=(7.5, 6.6), sharex=True)
-    for col, (k, name) in enumerate(((1, "C_Z"), (2, "C_m"))):
+    grids = {m: ac.coefficient_grid(alphas, etas, mode, 0.0)
+             for m, mode in (("multilinear / exact", "exact"), ("gradient tables", "gradient"), ("smooth", "smooth"))}
+    fig, axes = figure(3, 2, figsize=(7.5, 6.6), sharex=True)
+    for col, (k, name) in enumerate((("CZ", "C_Z"), ("Cm", "C_m"))):
         for m, g in grids.items():
             if m != "gradient tables":
-                axes[0, col].plot(alphas, g[:, 0, k], label=f"{m}, eta 0")
-                axes[0, col].plot(alphas, g[:, 1, k], ls="--", label=f"{m}, eta -10")
-            axes[1, col].plot(alphas, g[:, 0, A.CX_A + k], label=m)
+                axes[0, col].plot(alphas, g[k][:, 0], label=f"{m}, eta 0")
+                axes[0, col].plot(alphas, g[k][:, 1], ls="--", label=f"{m}, eta -10")
+            axes[1, col].plot(alphas, g[f"{k}_alpha"][:, 0], label=m)
             if m != "multilinear / exact":
-                axes[2, col].plot(alphas, g[:, 0, A.CX_AA + k], label=m)
+                axes[2, col].plot(alphas, g[f"{k}_alpha2"][:, 0], label=m)
         axes[0, col].set_title(f"{name} (eta = 0, -10 deg)", loc="left")
         axes[1, col].set_title(f"d{name}/dalpha [1/rad], eta = 0", loc="left")
         axes[2, col].set_title(f"d2{name}/dalpha2 [1/rad2], eta = 0 (exact: 0 inside cells)", loc="left")
@@ -444,9 +440,9 @@ def designed_stability(case) -> ProcedureResult:
     from ..analysis import analyse_loop, loop_region, region_figure
     from ..analysis.gamma_regions import parse_boundary
     from ..analysis.pole_tables import as_complex
-    from ..fcs.loops import loop as get_loop
+    from .plots import style
 
-    loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.has_designed_gains]
+    loops = case.runs[0].scenario.loops or [s.id for s in all_loops() if s.has_designed_gains]
     values, tables, figures = {}, [], []
     for lid in loops:
         spec = get_loop(lid)
@@ -476,7 +472,8 @@ def designed_stability(case) -> ProcedureResult:
             values[f"{lid}_{sit}_margin"] = float(reg.margin)
             recorded = float(design["margin"][sit])
             values[f"{lid}_{sit}_margin_vs_recorded"] = abs(reg.margin - recorded) / recorded
-            svg = region_figure(lid, region=reg)
+            with style():  # the report's figure settings (fonts as text, sizes)
+                svg = region_figure(lid, region=reg)
             figures.append((f"region_{lid}_{sit}", svg,
                             f"{lid} ({sit}): Γ = {boundary} in the ({', '.join(params)}) plane; designed point "
                             f"{'inside' if reg.inside else 'OUTSIDE'}, margin {reg.margin:.3g} "

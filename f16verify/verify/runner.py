@@ -15,12 +15,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import F16VerifyError
-from ..plant.actuators import ELEVATOR, THROTTLE, step_response
-from ..plant.aircraft import F16
 from ..report.aggregate import case_verdict
-from ..sim.inversion_test import inversion_test
-from ..sim.result import COMPLETED, SimulationResult
-from ..sim.simulator import simulate
+from ..sim import ActuatorTest, InversionScenario, Scenario, fly, fly_actuator, fly_inversion
+from ..sim.result import SimulationResult
 from .cases import Case
 from .checks import FAIL, Check, judge
 from .metrics import RunContext, compute
@@ -28,49 +25,19 @@ from .procedures import PROCEDURES, ProcedureResult
 from .units import UNITS
 
 
-def _plant(setup: dict) -> F16:
-    """The flown aircraft: ``plant_surface`` = "multilinear" (default) | "smooth" (beyond the thesis)."""
-    return F16(surface=setup.get("plant_surface", "multilinear"))
-
-
-def _simulate(setup: dict) -> SimulationResult:
-    cmds = setup.get("commands", {})
-    return simulate(
-        setup["loops"], {k: v[0] for k, v in cmds.items()}, duration=setup["duration"], dt=setup.get("dt", 0.02),
-        substeps=setup.get("substeps", 1), speed=setup.get("speed", 150.0), altitude=setup.get("altitude", 5000.0),
-        gamma=math.radians(setup.get("gamma_deg", 0.0)), pch=setup.get("pch", True),
-        derivative_mode=setup.get("derivative_mode", "gradient"), inversion=setup.get("inversion", "allocation"),
-        rd2_integrator_on=setup.get("rd2_integrator_on", "de"),
-        nz1_thesis_denominator=setup.get("nz1_thesis_denominator", False), gains=setup.get("gains"),
-        lift_damping=setup.get("lift_damping", False),
-        commands_relative={k: v[1] for k, v in cmds.items()}, plant=_plant(setup),
-        elevator_acceleration_lift=setup.get("elevator_acceleration_lift", True))
-
-
-def _inversion(setup: dict) -> SimulationResult:
-    return inversion_test(setup["loop"], setup["nu"], sample_time=setup["sample_time"], duration=setup["duration"],
-                          method=setup.get("method", "allocation"),
-                          derivative_mode=setup.get("derivative_mode", "gradient"),
-                          speed=setup.get("speed", 150.0), altitude=setup.get("altitude", 5000.0),
-                          elevator_rate=setup.get("elevator_rate", "implicit"),
-                          lift_damping=setup.get("lift_damping", False), plant=_plant(setup),
-                          elevator_acceleration_lift=setup.get("elevator_acceleration_lift", True))
-
-
-def _actuator(setup: dict) -> SimulationResult:
-    act = ELEVATOR if setup.get("actuator", "elevator") == "elevator" else THROTTLE
-    k = UNITS[setup.get("unit", "")]
-    r = step_response(act, setup["amplitude"] * k, t_step=setup.get("t_step", 1.0), duration=setup["duration"],
-                      dt=setup.get("dt", 1e-4), initial=setup.get("initial", 0.0) * k)
-    sig = dict(r)
-    prefix = "de" if act is ELEVATOR else "dth"
-    sig[prefix], sig[f"{prefix}_dot"], sig[f"{prefix}_cmd"] = r["position"], r["rate"], r["cmd"]
-    return SimulationResult(sig, COMPLETED, meta={"actuator": act.name})
+def _run(scenario) -> SimulationResult:
+    """Fly one run object of a case (the simulator, the inversion harness or an actuator step)."""
+    if isinstance(scenario, Scenario):
+        return fly(scenario)
+    if isinstance(scenario, InversionScenario):
+        return fly_inversion(scenario)
+    if isinstance(scenario, ActuatorTest):
+        return fly_actuator(scenario)
+    raise TypeError(f"not a run object: {type(scenario).__name__}")
 
 
 MAX_CSV_ROWS = 5001  # longer runs (the 1e-3 and 1e-4 s inversion tests) are written decimated
 
-RUNNERS = {"simulation": _simulate, "inversion": _inversion, "actuator": _actuator}
 
 
 def _display(value: Any, unit: str) -> Any:
@@ -103,25 +70,42 @@ def _reason(exc: Exception) -> str:
 
 
 def _setup_view(case: Case) -> dict:
-    """The case's setup as shown in the report (scalars and short lists, per run where they differ)."""
-    view = {}
-    for key, value in case.raw_setup.items():
-        if isinstance(value, dict):
-            for sub, v in value.items():
-                view[f"{key}.{sub}"] = _short(v)
-        else:
-            view[key] = _short(value)
+    """The case's run objects as shown in the report: the first run's options that differ from
+    their defaults (units in the keys), the commands, and what each further run changes."""
+    views = [_run_view(r.scenario) for r in case.runs]
+    view = dict(views[0])
+    for run, other in zip(case.runs[1:], views[1:]):
+        for key in sorted(set(other) | set(views[0])):
+            if other.get(key) != views[0].get(key):
+                view[f"run {run.name}: {key}"] = other.get(key, "default")
     if len(case.runs) > 1:
         view["runs"] = ", ".join(r.name for r in case.runs)
+    return view
+
+
+def _run_view(scenario) -> dict:
+    view = {k: _short(v) for k, v in scenario.describe().items()}
+    for lid, cmd in getattr(scenario, "commands", {}).items():
+        view[f"commands.{lid}"] = _signal_text(cmd.signal) + ("" if cmd.relative else " (absolute)")
+    if isinstance(scenario, InversionScenario):
+        view["nu"] = _signal_text(scenario.nu)
     return view
 
 
 def _short(v):
     if isinstance(v, dict):
         return ", ".join(f"{k}={_short(x)}" for k, x in v.items())
-    if isinstance(v, list):
+    if isinstance(v, (list, tuple)):
         return [_short(x) for x in v]
+    if isinstance(v, float):
+        return float(f"{v:.6g}")
     return v
+
+
+def _signal_text(signal) -> str:
+    """``kind(param=value, ...)`` of a signal, SI units / rad."""
+    params = {k: v for k, v in signal.to_dict().items() if k != "kind" and v is not None}
+    return f"{signal.kind}(" + ", ".join(f"{k}={_short(v)}" for k, v in params.items()) + ") [SI]"
 
 
 def run_case(case: Case, out_dir: Path) -> dict:
@@ -137,13 +121,10 @@ def run_case(case: Case, out_dir: Path) -> dict:
     proc = ProcedureResult()
     try:
         if case.kind == "analysis":
-            name = case.runs[0].setup.get("procedure")
-            if name not in PROCEDURES:
-                raise F16VerifyError(f"unknown procedure {name!r}; valid: {', '.join(sorted(PROCEDURES))}")
-            proc = PROCEDURES[name](case)
+            proc = PROCEDURES[case.runs[0].scenario.procedure](case)  # validated when the case was loaded
         else:
             for run in case.runs:
-                results[run.name] = RUNNERS[case.kind](run.setup)
+                results[run.name] = _run(run.scenario)
     except Exception as exc:  # noqa: BLE001 - the case is recorded as failed, the other cases go on
         record["status"], record["reason"] = "error", _reason(exc)
     ctx = RunContext(results, proc.values)

@@ -1,0 +1,469 @@
+"""What one run is: frozen, validated scenarios, built once and handed down unchanged.
+
+* :class:`Scenario` — a closed-loop simulation (thesis ch. 5, spec Sec. 8.1): the flown loops,
+  their commands, the flight condition, the sample time and every option of plant, on-board
+  model and laws;
+* :class:`InversionScenario` — a chapter-3 inversion test with ideal actuators (spec Sec. 8.2);
+* :class:`ActuatorTest` — a step of one actuator alone (§2.2).
+
+Each option has its one default here (the flight condition's in
+:class:`~f16verify.plant.trim.FlightCondition`).  Construction validates everything it can
+without flying: an impossible value raises :class:`~f16verify.errors.UsageError` (or
+:class:`~f16verify.errors.EnvelopeError` for a flight condition outside the envelope) naming
+the option.  A case file validates *into* these types (:mod:`f16verify.verify.cases`);
+:func:`f16verify.sim.simulate` and :func:`f16verify.sim.inversion_test.inversion_test` are
+thin conveniences that build them from keyword arguments.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any
+
+from ..errors import UsageError
+from ..fcs.controller import EMPTY_SLOT, EXTERNAL, N_SLOTS, SLOT_VELOCITY, LoopSlot, loop_slot
+from ..fcs.error_controller import RD2_INTEGRATOR
+from ..fcs.inversion import INVERSION_METHODS
+from ..fcs.loops import LOOP_IDS, ReferenceModel, cascade, loop
+from ..plant.actuators import ELEVATOR, THROTTLE, Actuator
+from ..plant.aerodynamics import DERIVATIVE_MODES
+from ..plant.aircraft import F16
+from ..plant.trim import A08, FlightCondition, TrimPoint
+from .signals import Signal
+
+MAX_STEPS = 2_000_000  # integration steps of one run at most (its log is held in memory)
+RATE_MODES = {"implicit": 0, "none": 1, "difference": 2}  # elevator rate in the chapter-3 laws
+
+
+class Frozen(Mapping):
+    """A read-only mapping (picklable, unlike ``types.MappingProxyType``)."""
+
+    __slots__ = ("_data",)
+
+    def __init__(self, data: Mapping | None = None):
+        object.__setattr__(self, "_data", dict(data or {}))
+
+    def __getitem__(self, key):
+        return self._data[key]
+
+    def __iter__(self) -> Iterator:
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __repr__(self) -> str:
+        return f"Frozen({self._data!r})"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Mapping) and dict(self.items()) == dict(other.items())
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self._data.items(), key=lambda kv: str(kv[0]))))
+
+    def __setattr__(self, *_):
+        raise AttributeError("Frozen mappings cannot be changed")
+
+    def __reduce__(self):
+        return (Frozen, (self._data,))
+
+
+@dataclass(frozen=True)
+class Command:
+    """The command of one externally commanded loop: a signal of time, SI units / rad.
+
+    ``relative`` (default): the signal is added to the trim value of the commanded output
+    (spec 8.3); otherwise it is the absolute command.
+    """
+
+    signal: Signal
+    relative: bool = True
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """The controller settings a loop flies with (defaults: Tables 3-11 or the designed gains)."""
+
+    gains: Mapping[str, float]
+    reference_model: ReferenceModel
+    pch: bool
+
+
+def _finite(name: str, value: Any, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise UsageError(f"{name} must be a finite number, not {value!r}")
+    if positive and value <= 0:
+        raise UsageError(f"{name} must be positive, not {value!r}")
+    return float(value)
+
+
+def _one_of(name: str, value: Any, valid: Mapping | Sequence) -> str:
+    if value not in valid:
+        raise UsageError(f"unknown {name} {value!r}; valid: {', '.join(valid)}")
+    return value
+
+
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise UsageError(f"{name} must be true or false, not {value!r}")
+    return value
+
+
+def _steps(duration: float, h: float, what: str) -> int:
+    n = int(round(duration / h))
+    if n > MAX_STEPS:
+        raise UsageError(f"{what}: {duration:g} s at {h:g} s is {n:,} steps, more than {MAX_STEPS:,}; "
+                         "shorten the run or raise the step")
+    return n
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelSetup:
+    """Flight condition, plant and on-board model: what both kinds of run share.
+
+    Attributes
+    ----------
+    speed, altitude, gamma : float
+        Trim condition: true airspeed [m/s], altitude [m], flight-path angle [rad] (A-08).
+    plant : F16
+        The flown ("truth") aircraft; ``F16(surface="smooth")`` flies the spline surface.
+    onboard : F16 or None
+        The on-board model's aircraft (default: a copy of the plant, §4.3).
+    derivative_mode : {"gradient", "exact", "smooth"}
+        Partial derivatives of the on-board model (A-07; ``smooth``: the spline surface, beyond
+        the thesis).
+    inversion : {"allocation", "analytical"}
+        q-dot inversion (3.35)-(3.40) or the exact solution of the multilinear C_m (§3.2.1).
+    lift_damping : bool
+        Beyond the thesis: the on-board derivative chain keeps L_q q' (neglected by R-10).
+    elevator_acceleration_lift : bool
+        False (beyond the thesis): the gamma3/nz2 laws neglect L_eta eta'' of (3.69).
+    """
+
+    speed: float = A08.speed
+    altitude: float = A08.altitude
+    gamma: float = A08.gamma
+    plant: F16 = F16()
+    onboard: F16 | None = None
+    derivative_mode: str = "gradient"
+    inversion: str = "allocation"
+    lift_damping: bool = False
+    elevator_acceleration_lift: bool = True
+
+    def __post_init__(self):
+        for name in ("speed", "altitude", "gamma"):
+            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+        self.condition.check()
+        _one_of("derivative mode", self.derivative_mode, DERIVATIVE_MODES)
+        _one_of("inversion method", self.inversion, INVERSION_METHODS)
+        if self.inversion == "analytical" and self.derivative_mode == "smooth":
+            raise UsageError("the analytical q-dot inversion solves the multilinear tables; "
+                             "use inversion 'allocation' with derivative mode 'smooth'")
+        for name in ("plant", "onboard"):
+            value = getattr(self, name)
+            if not (isinstance(value, F16) or (name == "onboard" and value is None)):
+                raise UsageError(f"{name} must be an F16 model, not {type(value).__name__}")
+        _flag("lift_damping", self.lift_damping)
+        _flag("elevator_acceleration_lift", self.elevator_acceleration_lift)
+
+    @property
+    def condition(self) -> FlightCondition:
+        """The trim condition as a :class:`FlightCondition`."""
+        return FlightCondition(self.speed, self.altitude, self.gamma)
+
+    def models(self) -> tuple[F16, F16]:
+        """(plant, on-board model): the on-board copy defaults to the plant, with the options applied."""
+        onboard = self.onboard or self.plant
+        changes = {}
+        if self.lift_damping:
+            changes["lift_damping"] = True
+        if not self.elevator_acceleration_lift:
+            changes["elevator_acceleration_lift"] = False
+        return self.plant, onboard.with_constants(**changes) if changes else onboard
+
+    def describe(self) -> dict[str, Any]:
+        """The required fields and those that differ from their defaults, for reports (unit in the key)."""
+        out = {}
+        for f in fields(self):
+            if not f.init or f.name in ("commands", "nu"):
+                continue
+            value = getattr(self, f.name)
+            default = f.default if f.default is not MISSING else (
+                f.default_factory() if f.default_factory is not MISSING else MISSING)
+            if default is not MISSING and value == default:
+                continue
+            out[f.name + _UNITS.get(f.name, "")] = _shown(math.degrees(value) if f.name == "gamma" else value)
+        return out
+
+
+_UNITS = {"speed": " [m/s]", "altitude": " [m]", "gamma": " [deg]", "dt": " [s]", "duration": " [s]",
+          "sample_time": " [s]", "t_step": " [s]"}
+
+
+def _shown(value: Any) -> Any:
+    """A field value as plain data for a report table."""
+    if isinstance(value, F16):
+        return f"F16({value.variant}, {value.surface})"
+    if isinstance(value, Actuator):
+        return f"{value.name} w0={value.w0:g} zeta={value.zeta:g}"
+    if isinstance(value, ReferenceModel):
+        return list(value.coefficients)
+    if isinstance(value, Mapping):
+        return {k: _shown(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list)):
+        return [_shown(v) for v in value]
+    if isinstance(value, TrimPoint):
+        return f"alpha {math.degrees(value.alpha):.4f} deg, elevator {math.degrees(value.elevator):.4f} deg"
+    return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario(ModelSetup):
+    """One closed-loop run: trim, then fly the loops with their commands (spec Sec. 8.1).
+
+    Attributes
+    ----------
+    loops : tuple of str
+        The elevator loop (its cascade is added: theta1 -> q1, gamma1 -> alpha2, ...) and/or V1.
+    duration : float
+        Length of the run [s].
+    commands : Mapping[str, Command]
+        A command per externally commanded loop (the outermost elevator loop and V1); a loop
+        without one holds its trim value.
+    dt : float
+        Output sample time [s] (0.02 s, §5).
+    substeps : int
+        RK4 steps per sample (A-10): the integration step is dt / substeps.
+    pch : bool or Mapping[str, bool]
+        Pseudo-control hedging for all loops or per loop id (4.18)-(4.19).
+    rd2_integrator_on : {"de", "e"}
+        RD-2 error controller: integrator on e' (4.35, R-15) or on e (Fig. 40, I-07).
+    nz1_thesis_denominator : bool
+        nz1 law with the printed denominator K_alpha - T cos(alpha) (R-13).
+    gains : Mapping[str, Mapping[str, float]]
+        Gains per loop id replacing the published (or designed) ones.
+    reference_models : Mapping[str, ReferenceModel]
+        Reference models per loop id replacing the published (or designed) ones.
+    elevator, throttle : Actuator
+        The actuators (Table 1); ideal ones only in the inversion harness.
+    trim_point : TrimPoint or None
+        A precomputed trim of ``plant`` at the condition (skips the trim).
+
+    Derived on construction: ``chain`` (elevator cascade, outermost first), ``velocity`` (V1
+    flown), ``external`` (the commanded loops), ``settings`` (:class:`LoopSettings` per loop)
+    and ``slot_of`` (loop id -> controller slot).
+    """
+
+    loops: tuple[str, ...]
+    duration: float
+    commands: Mapping[str, Command] = field(default_factory=Frozen)
+    dt: float = 0.02
+    substeps: int = 1
+    pch: bool | Mapping[str, bool] = True
+    rd2_integrator_on: str = "de"
+    nz1_thesis_denominator: bool = False
+    gains: Mapping[str, Mapping[str, float]] = field(default_factory=Frozen)
+    reference_models: Mapping[str, ReferenceModel] = field(default_factory=Frozen)
+    elevator: Actuator = ELEVATOR
+    throttle: Actuator = THROTTLE
+    trim_point: TrimPoint | None = None
+    chain: tuple[str, ...] = field(init=False, repr=False, compare=False)
+    velocity: bool = field(init=False, repr=False, compare=False)
+    external: tuple[str, ...] = field(init=False, repr=False, compare=False)
+    settings: Mapping[str, LoopSettings] = field(init=False, repr=False, compare=False)
+    slot_of: Mapping[str, int] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        super().__post_init__()
+        set_ = object.__setattr__
+        loops = (self.loops,) if isinstance(self.loops, str) else tuple(self.loops)
+        set_(self, "loops", loops)
+        chain, velocity = resolve_loops(loops)
+        set_(self, "chain", chain)
+        set_(self, "velocity", velocity)
+        set_(self, "duration", _finite("duration", self.duration, positive=True))
+        set_(self, "dt", _finite("dt", self.dt, positive=True))
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or self.substeps < 1:
+            raise UsageError(f"substeps must be an integer >= 1, not {self.substeps!r}")
+        _steps(self.duration, self.dt / self.substeps, "duration")
+        _one_of("rd2_integrator_on", self.rd2_integrator_on, RD2_INTEGRATOR)
+        _flag("nz1_thesis_denominator", self.nz1_thesis_denominator)
+        for name in ("elevator", "throttle"):
+            act = getattr(self, name)
+            if not isinstance(act, Actuator):
+                raise UsageError(f"{name} must be an Actuator, not {type(act).__name__}")
+            if act.ideal:
+                raise UsageError("ideal actuators need the one-sample memory of the chapter-3 harness "
+                                 "(f16verify.sim.inversion_test); the closed loop flies the Table 1 actuators")
+        if self.trim_point is not None and not isinstance(self.trim_point, TrimPoint):
+            raise UsageError(f"trim_point must be a TrimPoint, not {type(self.trim_point).__name__}")
+        slot_of = {lid: i for i, lid in enumerate(chain)}
+        if velocity:
+            slot_of["V1"] = SLOT_VELOCITY
+        flown = list(slot_of)
+        external = tuple(([chain[0]] if chain else []) + (["V1"] if velocity else []))
+        set_(self, "external", external)
+        set_(self, "slot_of", Frozen(slot_of))
+        commands = {}
+        for key, cmd in dict(self.commands).items():
+            if key not in external:
+                raise UsageError(f"command for {key!r} but the externally commanded loops are "
+                                 f"{', '.join(external) or 'none'}")
+            if not isinstance(cmd, Command):
+                raise UsageError(f"command for {key}: expected a Command(signal, relative), not {type(cmd).__name__}")
+            commands[key] = cmd
+        set_(self, "commands", Frozen(commands))
+        pch = self.pch
+        if not isinstance(pch, bool):
+            pch = dict(pch)
+            _known_keys("pch", pch, flown)
+            for k, v in pch.items():
+                _flag(f"pch.{k}", v)
+            pch = Frozen(pch)
+            set_(self, "pch", pch)
+        gains = {k: Frozen({n: _finite(f"gains.{k}.{n}", g) for n, g in dict(v).items()})
+                 for k, v in dict(self.gains).items()}
+        _known_keys("gains", gains, flown)
+        set_(self, "gains", Frozen(gains))
+        rms = dict(self.reference_models)
+        _known_keys("reference_models", rms, flown)
+        for k, rm in rms.items():
+            if not isinstance(rm, ReferenceModel):
+                raise UsageError(f"reference_models.{k}: expected a ReferenceModel, not {type(rm).__name__}")
+            for i, a in enumerate(rm.coefficients):
+                _finite(f"reference_models.{k}.a{i}", a, positive=True)
+        set_(self, "reference_models", Frozen(rms))
+        settings = {}
+        for lid in flown:
+            spec = loop(lid)
+            g = gains.get(lid, spec.gains)
+            rm = rms.get(lid, spec.reference_model)
+            if g is None or rm is None:
+                raise UsageError(f"loop {lid} has no published gains/reference model (thesis §{spec.thesis_section}): "
+                                 "give gains and reference_models for it")
+            settings[lid] = LoopSettings(Frozen(g), rm, pch if isinstance(pch, bool) else pch.get(lid, True))
+        set_(self, "settings", Frozen(settings))
+        self.slots()  # validates gains against the relative degrees and the RM orders
+
+    def slots(self) -> tuple[LoopSlot, ...]:
+        """The controller slots (:class:`~f16verify.fcs.controller.LoopSlot`) of the flown loops."""
+        out = [EMPTY_SLOT] * N_SLOTS
+        for lid, s in self.slot_of.items():
+            st = self.settings[lid]
+            commanded_by = EXTERNAL if lid in self.external else s - 1  # the slot above commands it
+            out[s] = loop_slot(lid, st.gains, st.reference_model, st.pch, commanded_by, self.rd2_integrator_on)
+        return tuple(out)
+
+    @property
+    def step(self) -> float:
+        """The integration step dt / substeps [s]."""
+        return self.dt / self.substeps
+
+    @property
+    def n_steps(self) -> int:
+        """Integration steps of the run."""
+        return int(round(self.duration / self.step))
+
+
+def _known_keys(option: str, values: Mapping, flown: Sequence[str]) -> None:
+    for key in values:
+        if key not in flown:
+            raise UsageError(f"{option} for {key!r}, which is not flown; flown loops: {', '.join(flown)}")
+
+
+def resolve_loops(loops: Sequence[str]) -> tuple[tuple[str, ...], bool]:
+    """The elevator-loop cascade (outermost first) and whether V1 flies, from a list of loop ids.
+
+    An explicitly listed cascade (theta1, q1) is accepted; two independent elevator loops are not.
+    """
+    if not loops:
+        raise UsageError(f"no loop to fly; valid loops: {', '.join(LOOP_IDS)}")
+    for lid in loops:
+        loop(lid)  # raises UsageError listing the valid ids
+    velocity = "V1" in loops
+    elevator = [lid for lid in loops if lid != "V1"]
+    if len(elevator) > 1:
+        outer = [lid for lid in elevator if not any(lid in cascade(o)[1:] for o in elevator)]
+        if len(outer) != 1 or set(elevator) - set(cascade(outer[0])):
+            raise UsageError(f"only one elevator loop (with its cascade) can fly at a time; got {', '.join(elevator)}")
+        elevator = outer
+    return (tuple(cascade(elevator[0])) if elevator else ()), velocity
+
+
+@dataclass(frozen=True, kw_only=True)
+class InversionScenario(ModelSetup):
+    """One chapter-3 inversion test (spec Sec. 8.2): ideal actuators, a prescribed pseudo-control.
+
+    Attributes
+    ----------
+    loop : str
+        A loop whose law commands an actuator (q1, V1, theta2, alpha2, gamma3, nz2); cascaded
+        loops are exact by construction (REQ-NDI-09).
+    nu : Signal
+        The prescribed pseudo-control (SI units of the loop's y^(r)).
+    sample_time : float
+        The memory-block sample time h_s [s].
+    duration : float
+        Length of the test [s].
+    elevator_rate : {"implicit", "none", "difference"}
+        How the laws see the elevator rate (see :mod:`f16verify.sim.inversion_test`).
+    """
+
+    loop: str
+    nu: Signal
+    sample_time: float
+    duration: float
+    elevator_rate: str = "implicit"
+
+    def __post_init__(self):
+        super().__post_init__()
+        spec = loop(self.loop)
+        if not spec.ends_in_actuator:
+            raise UsageError(f"the inversion test runs loops that end in an actuator command: {', '.join(supported_inversion_loops())} "
+                             f"(cascaded loops are exact by construction, REQ-NDI-09); got {self.loop!r}")
+        if self.inversion == "analytical" and spec.actuator != "elevator":
+            raise UsageError("the analytical inversion exists for the elevator (q-dot) path only")
+        if not isinstance(self.nu, Signal):
+            raise UsageError(f"nu must be a signal, not {type(self.nu).__name__}")
+        object.__setattr__(self, "sample_time", _finite("sample_time", self.sample_time, positive=True))
+        object.__setattr__(self, "duration", _finite("duration", self.duration, positive=True))
+        _steps(self.duration, self.sample_time, "duration")
+        _one_of("elevator_rate", self.elevator_rate, RATE_MODES)
+
+
+def supported_inversion_loops() -> tuple[str, ...]:
+    """The loops the chapter-3 harness can test (their law commands an actuator)."""
+    return tuple(lid for lid in LOOP_IDS if loop(lid).ends_in_actuator)
+
+
+ACTUATORS = {"elevator": ELEVATOR, "throttle": THROTTLE}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ActuatorTest:
+    """A step of one actuator alone (§2.2, Figs. 5-8): ``initial`` to ``initial + amplitude`` at ``t_step``.
+
+    ``amplitude`` and ``initial`` in the actuator's unit (rad or throttle fraction); times [s].
+    """
+
+    actuator: str = "elevator"
+    amplitude: float
+    duration: float
+    initial: float = 0.0
+    t_step: float = 1.0
+    dt: float = 1e-4
+
+    def __post_init__(self):
+        _one_of("actuator", self.actuator, ACTUATORS)
+        for name in ("amplitude", "initial", "t_step"):
+            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+        for name in ("duration", "dt"):
+            object.__setattr__(self, name, _finite(name, getattr(self, name), positive=True))
+        _steps(self.duration, self.dt, "duration")
+
+    @property
+    def model(self) -> Actuator:
+        return ACTUATORS[self.actuator]
+
+    describe = ModelSetup.describe

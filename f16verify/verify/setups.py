@@ -1,0 +1,220 @@
+"""A case file's ``[setup]`` (merged with a ``[[runs]]`` entry) validated into its run object.
+
+========== =============================================== ================================
+kind       object                                          keys (besides the model keys)
+========== =============================================== ================================
+simulation :class:`~f16verify.sim.scenario.Scenario`       loops, duration, dt, substeps,
+                                                           commands, pch, gains,
+                                                           reference_models,
+                                                           rd2_integrator_on,
+                                                           nz1_thesis_denominator
+inversion  :class:`~f16verify.sim.scenario.InversionScenario` loop, nu, sample_time, duration,
+                                                           elevator_rate
+actuator   :class:`~f16verify.sim.scenario.ActuatorTest`   actuator, amplitude, unit,
+                                                           initial, t_step, duration, dt
+analysis   :class:`AnalysisSetup`                          procedure, loops
+========== =============================================== ================================
+
+Model keys of simulation and inversion runs: speed [m/s], altitude [m], gamma_deg [deg],
+derivative_mode, inversion, lift_damping, elevator_acceleration_lift, plant_surface.  Every
+key maps to one field of the run object, whose defaults apply to keys not given; signals
+carry a ``unit`` and are converted to SI / rad here.  A problem is one
+:class:`~f16verify.errors.CaseError` line naming file, key and problem.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import CaseError, F16VerifyError, UsageError
+from ..fcs.loops import LOOP_IDS, ReferenceModel
+from ..plant import envelope as E
+from ..plant.aircraft import F16
+from ..sim import signals as S
+from ..sim.scenario import ActuatorTest, Command, InversionScenario, Scenario
+from .toml_schema import Ctx, check_keys, typecheck
+from .units import factor
+
+MODEL_KEYS = {"speed": float, "altitude": float, "gamma_deg": float, "derivative_mode": str, "inversion": str,
+              "lift_damping": bool, "elevator_acceleration_lift": bool, "plant_surface": str}
+SETUP_KEYS = {
+    "simulation": {**MODEL_KEYS, "loops": list, "duration": float, "dt": float, "substeps": int, "commands": dict,
+                   "pch": object, "gains": dict, "reference_models": dict, "rd2_integrator_on": str,
+                   "nz1_thesis_denominator": bool},
+    "inversion": {**MODEL_KEYS, "loop": str, "nu": dict, "sample_time": float, "duration": float,
+                  "elevator_rate": str},
+    "actuator": {"actuator": str, "amplitude": float, "unit": str, "initial": float, "t_step": float,
+                 "duration": float, "dt": float},
+    "analysis": {"procedure": str, "loops": list},
+}
+REQUIRED_SETUP = {"simulation": ("loops", "duration"), "inversion": ("loop", "nu", "sample_time", "duration"),
+                  "actuator": ("amplitude", "duration"), "analysis": ("procedure",)}
+SIGNAL_EXTRA = {"unit": str, "relative": bool}
+
+
+@dataclass(frozen=True)
+class AnalysisSetup:
+    """An analysis case: the procedure of :mod:`.procedures` that computes its values, and its loops."""
+
+    procedure: str
+    loops: tuple[str, ...] = ()
+
+    def describe(self) -> dict[str, Any]:
+        return {"procedure": self.procedure, **({"loops": list(self.loops)} if self.loops else {})}
+
+
+def build_signal(ctx: Ctx, where: str, table: dict) -> tuple[S.Signal, bool]:
+    """A signal from its case-file table (unit conversion to SI/rad); returns (signal, relative)."""
+    table = dict(table)
+    unit = table.pop("unit", "")
+    relative = table.pop("relative", True)
+    if not isinstance(relative, bool):
+        raise ctx.error(f"{where}.relative", f"expected bool, got {relative!r}")
+    k = factor(unit, f"{ctx.path}: {where}.unit: ")
+    for key in ("value", "amplitude", "offset", "initial"):
+        if key in table:
+            table[key] = typecheck(ctx, f"{where}.{key}", table[key], float) * k
+    if "values" in table:
+        vals = typecheck(ctx, f"{where}.values", table["values"], list)
+        table["values"] = [typecheck(ctx, f"{where}.values", v, float) * k for v in vals]
+    if "times" in table:
+        times = typecheck(ctx, f"{where}.times", table["times"], list)
+        table["times"] = [typecheck(ctx, f"{where}.times", v, float) for v in times]
+    for key in ("f0", "f1", "duration", "start", "frequency", "phase", "angular_frequency"):
+        if key in table:
+            table[key] = typecheck(ctx, f"{where}.{key}", table[key], float)
+    try:
+        return S.from_dict(table), relative
+    except (UsageError, TypeError) as exc:
+        raise ctx.error(where, str(exc)) from None
+
+
+def _loop_id(ctx: Ctx, where: str, lid: Any) -> str:
+    if lid not in LOOP_IDS:
+        raise ctx.error(where, f"unknown loop {lid!r}; valid loops: {', '.join(LOOP_IDS)}")
+    return lid
+
+
+def _model_fields(ctx: Ctx, where: str, t: dict) -> dict:
+    out = {k: t[k] for k in ("speed", "altitude", "derivative_mode", "inversion", "lift_damping",
+                             "elevator_acceleration_lift") if k in t}
+    if "gamma_deg" in t:
+        out["gamma"] = math.radians(t["gamma_deg"])
+    if "plant_surface" in t:
+        try:
+            out["plant"] = F16(surface=t["plant_surface"])
+        except UsageError as exc:
+            raise ctx.error(f"{where}.plant_surface", str(exc)) from None
+    return out
+
+
+def _simulation_fields(ctx: Ctx, where: str, t: dict) -> dict:
+    out = _model_fields(ctx, where, t)
+    out.update({k: t[k] for k in ("duration", "dt", "substeps", "rd2_integrator_on", "nz1_thesis_denominator")
+                if k in t})
+    out["loops"] = tuple(_loop_id(ctx, f"{where}.loops[{i}]", lid) for i, lid in enumerate(t["loops"]))
+    if "pch" in t:
+        pch = t["pch"]
+        if isinstance(pch, dict):
+            pch = {_loop_id(ctx, f"{where}.pch.{k}", k): typecheck(ctx, f"{where}.pch.{k}", v, bool)
+                   for k, v in pch.items()}
+        elif not isinstance(pch, bool):
+            raise ctx.error(f"{where}.pch", f"expected true/false or a table loop = true/false, got {pch!r}")
+        out["pch"] = pch
+    commands = {}
+    for lid, table in t.get("commands", {}).items():
+        key = f"{where}.commands.{lid}"
+        _loop_id(ctx, key, lid)
+        if not isinstance(table, dict):
+            raise ctx.error(key, "expected a table with 'kind' and parameters")
+        sig, rel = build_signal(ctx, key, table)
+        commands[lid] = Command(sig, rel)
+    out["commands"] = commands
+    gains = {}
+    for lid, table in t.get("gains", {}).items():
+        key = f"{where}.gains.{lid}"
+        _loop_id(ctx, key, lid)
+        if not isinstance(table, dict):
+            raise ctx.error(key, "expected a table of gains, e.g. { Kp = 5.0, Ki = 1.0 }")
+        gains[lid] = {n: typecheck(ctx, f"{key}.{n}", v, float) for n, v in table.items()}
+    out["gains"] = gains
+    rms = {}
+    for lid, coeffs in t.get("reference_models", {}).items():
+        key = f"{where}.reference_models.{lid}"
+        _loop_id(ctx, key, lid)
+        if not isinstance(coeffs, list) or not coeffs:
+            raise ctx.error(key, "expected the coefficients [a0, a1, ...] of the reference model (4.1)")
+        rms[lid] = ReferenceModel(tuple(typecheck(ctx, f"{key}[{i}]", a, float) for i, a in enumerate(coeffs)))
+    out["reference_models"] = rms
+    return out
+
+
+def _command_envelope(ctx: Ctx, where: str, scenario: Scenario) -> None:
+    """Reject commands that would ask for a state outside the aerodynamic envelope (spec 2.7.3)."""
+    from ..plant.atmosphere import atmosphere
+    from ..plant.trim import trim
+
+    for lid, cmd in scenario.commands.items():
+        output = {"V1": "V", "alpha1": "alpha", "alpha2": "alpha"}.get(lid)
+        if output is None:
+            continue
+        lo, hi = cmd.signal.extremes()
+        base = 0.0
+        if cmd.relative:
+            if output == "V":
+                base = scenario.speed
+            else:
+                try:
+                    base = trim(scenario.plant, scenario.speed, scenario.altitude, scenario.gamma).alpha
+                except F16VerifyError:  # the trim itself is checked when the case runs
+                    continue
+        key = f"{where}.commands.{lid}"
+        if output == "alpha":
+            a_lo, a_hi = (math.radians(v) for v in E.ALPHA_DEG)
+            for v in (base + lo, base + hi):
+                if not a_lo <= v <= a_hi:
+                    raise ctx.error(key, f"commands angle of attack {math.degrees(v):.4g} deg, outside the "
+                                         f"aerodynamic envelope [{E.ALPHA_DEG[0]:g}, {E.ALPHA_DEG[1]:g}] deg")
+        else:
+            a = atmosphere(scenario.altitude).speed_of_sound
+            for v in (base + lo, base + hi):
+                if not E.MACH[0] <= v / a <= E.MACH[1]:
+                    raise ctx.error(key, f"commands V = {v:.4g} m/s, Mach {v / a:.3f}, outside the aerodynamic "
+                                         f"envelope [{E.MACH[0]:g}, {E.MACH[1]:g}]")
+
+
+def build_setup(ctx: Ctx, kind: str, where: str, setup: dict):
+    """The run object of one (merged) setup table of a case of ``kind``."""
+    t = check_keys(ctx, where, setup, SETUP_KEYS[kind])
+    for key in REQUIRED_SETUP[kind]:
+        if key not in t:
+            raise ctx.error(f"{where}.{key}", f"missing required key ({kind} cases need "
+                                              f"{', '.join(REQUIRED_SETUP[kind])})")
+    if "altitude" in t and not E.ALTITUDE_M[0] <= t["altitude"] <= E.ALTITUDE_M[1]:
+        raise ctx.error(f"{where}.altitude", f"{t['altitude']:g} m is outside the envelope [0, 20000] m")
+    try:
+        if kind == "simulation":
+            scenario = Scenario(**_simulation_fields(ctx, where, t))
+            _command_envelope(ctx, where, scenario)
+            return scenario
+        if kind == "inversion":
+            fields = _model_fields(ctx, where, t)
+            fields.update({k: t[k] for k in ("sample_time", "duration", "elevator_rate") if k in t})
+            nu, _ = build_signal(ctx, f"{where}.nu", t["nu"])
+            return InversionScenario(loop=_loop_id(ctx, f"{where}.loop", t["loop"]), nu=nu, **fields)
+        if kind == "actuator":
+            k = factor(t.get("unit", ""), f"{ctx.path}: {where}.unit: ")
+            fields = {key: t[key] for key in ("actuator", "t_step", "duration", "dt") if key in t}
+            return ActuatorTest(amplitude=t["amplitude"] * k, initial=t.get("initial", 0.0) * k, **fields)
+        from .procedures import PROCEDURES
+
+        if t["procedure"] not in PROCEDURES:
+            raise ctx.error(f"{where}.procedure", f"unknown procedure {t['procedure']!r}; valid: "
+                                                  f"{', '.join(sorted(PROCEDURES))}")
+        loops = tuple(_loop_id(ctx, f"{where}.loops[{i}]", lid) for i, lid in enumerate(t.get("loops", [])))
+        return AnalysisSetup(t["procedure"], loops)
+    except CaseError:
+        raise
+    except F16VerifyError as exc:  # the run object's own validation (UsageError, EnvelopeError)
+        raise ctx.error(where, str(exc)) from None
