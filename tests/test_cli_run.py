@@ -83,7 +83,7 @@ def test_run_all_keeps_good_results_when_one_case_is_invalid(tmp_path):
     doc = json.loads((tmp_path / "o" / "results.json").read_text())
     by_id = {c["id"]: c for c in doc["cases"]}
     assert by_id["PLT-ATM"]["verdict"] == "PASS"
-    assert by_id["BROKEN"]["status"] == "error" and by_id["BROKEN"]["verdict"] == "FAIL"
+    assert by_id["BROKEN"]["status"] == "error" and by_id["BROKEN"]["verdict"] == "FAIL" and by_id["BROKEN"]["run_failed"]
     assert "BROKEN" in (tmp_path / "o" / "index.html").read_text()
 
 
@@ -188,6 +188,7 @@ def test_a_case_that_crashes_while_running_keeps_the_others(tmp_path, monkeypatc
     assert by_id["PLT-ATM"]["verdict"] == "PASS"
     assert by_id["CRASH"]["status"] == "error" and by_id["CRASH"]["verdict"] == "FAIL"
     assert by_id["CRASH"]["reason"] == "ZeroDivisionError: division by zero"
+    assert by_id["CRASH"]["run_failed"] is True and by_id["PLT-ATM"]["run_failed"] is False
     assert all(k["verdict"] == "FAIL" for k in by_id["CRASH"]["checks"]) and by_id["CRASH"]["checks"]
 
 

@@ -9,12 +9,14 @@ from pathlib import Path
 
 import pytest
 
-from f16verify.report import aggregate, registry
+from f16verify import registers
 from f16verify.report.html import render_html, template_dir
 from f16verify.report.pdf import write_pdf
 from f16verify.report.svg import FigureError, clean_svg
-from f16verify.report.writer import dumps, rerender, write_report
-from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS, Check, judge
+from f16verify.report.writer import rerender, write_report
+from f16verify.schema import DEVIATION, FAIL, INFO, PASS, dumps
+from f16verify.verify import aggregate
+from f16verify.verify.checks import Check, judge
 
 WEIRD = 'ratio <e> & "quoted" \'x\''
 
@@ -40,7 +42,8 @@ def _case(cid, kind, checks, *, status="completed", reason="", figures=(), table
             "thesis_refs": ["§2.2.1"], "requirements": sorted({c.requirement for c in checks}),
             "assumptions": list(assumptions), "setup": {"h": 1e-4, "duration_s": 3, "limits": True,
                                                          "loops": ["q1", "V1"]},
-            "status": status, "reason": reason, "verdict": aggregate.case_verdict(dicts, status),
+            "status": status, "reason": reason, "run_failed": aggregate.status_fails(status, len(dicts)),
+            "verdict": aggregate.case_verdict(dicts, status),
             "wall_time_s": 0.25, "checks": dicts, "figures": list(figures), "tables": list(tables),
             "timeseries": timeseries, "findings": list(findings)}
 
@@ -71,7 +74,7 @@ def make_document(out: Path) -> dict:
         ]),
         _case("S5-1", "simulation", [], status="error", reason="RuntimeError: integrator <blew up> & stopped"),
     ]
-    reqs = aggregate.requirement_table(cases, registry.requirements())
+    reqs = aggregate.requirement_table(cases, registers.requirements())
     return {
         "schema": "f16verify-results/1",
         "tool": {"name": "f16verify", "version": "0.1.0", "git_revision": "abc1234"},
@@ -137,6 +140,26 @@ def test_error_case_without_checks_has_failing_testcase(report):
     assert suite.get("failures") == "1"
 
 
+def test_junit_takes_the_status_rule_from_the_document(report):
+    """The "case status" testcase follows the record's run_failed (absent in older documents: none)."""
+    from f16verify.report.junit import junit_xml
+
+    doc, _, _ = report
+    doc = json.loads(dumps(doc))
+    error_case = next(c for c in doc["cases"] if c["id"] == "S5-1")
+    completed = next(c for c in doc["cases"] if c["id"] == "TAB-3")
+
+    def status_testcases(d):
+        root = ET.fromstring(junit_xml(d))
+        return [s.get("name") for s in root.findall("testsuite") for t in s.findall("testcase")
+                if t.get("name") == "case status"]
+
+    assert status_testcases(doc) == ["S5-1"]
+    completed["run_failed"] = True
+    del error_case["run_failed"]
+    assert status_testcases(doc) == ["TAB-3"]
+
+
 def test_fail_is_marked_everywhere(report):
     doc, out, _ = report
     loaded = json.loads((out / "results.json").read_text(encoding="utf-8"))
@@ -158,7 +181,7 @@ def test_html_lists_every_case_and_requirement(report):
     html = (out / "index.html").read_text(encoding="utf-8")
     for case in doc["cases"]:
         assert f'id="case-{case["id"]}"' in html
-    for req in registry.requirements():
+    for req in registers.requirements():
         assert f'id="req-{req["id"]}"' in html
     # a requirement without any check is flagged NOT TESTED in the traceability matrix
     row = re.search(r'<tr id="req-REQ-SIM-11" class="v-not-tested">.*?</tr>', html, re.S)

@@ -1,13 +1,13 @@
 """Report writers: results document → results.json, junit.xml, index.html and report.pdf.
 
-* :mod:`.aggregate` — case/requirement verdicts and the summary (pure functions over dicts)
-* :mod:`.registry` — requirement, assumption, reconstruction and inconsistency registers
-* :mod:`.environment` — the tool/environment stamp of a run
-* :mod:`.html`, :mod:`.junit`, :mod:`.pdf` — the individual writers
+The report reads the results document (schema :mod:`f16verify.schema`, written by
+:mod:`f16verify.verify`) and the registers (:mod:`f16verify.registers`) and nothing else of
+the package: what it shows is what the document says.
+
 * :mod:`.writer` — :func:`write_report` and :func:`rerender`
+* :mod:`.html`, :mod:`.junit`, :mod:`.pdf` — the individual writers
+* :mod:`.fmt`, :mod:`.svg` — text formatting of values, inlining of figures
 """
-from .aggregate import case_verdict, requirement_table, summary
-from .environment import environment_stamp
 from .writer import rerender, write_report
 
-__all__ = ["case_verdict", "requirement_table", "summary", "environment_stamp", "rerender", "write_report"]
+__all__ = ["rerender", "write_report"]

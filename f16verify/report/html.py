@@ -16,24 +16,18 @@ from typing import Any
 import jinja2
 from markupsafe import Markup
 
-from . import fmt, registry
-from .aggregate import NOT_TESTED, SCHEMA, SEVERITY
+from .. import registers
+from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, validate
+from . import fmt
 from .svg import FigureError, load_svg
-from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS
 
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
+# the order verdicts are listed in, worst first
 VERDICT_ORDER = (FAIL, DEVIATION, PASS, INFO, NOT_TESTED)
 # label shown next to the colour, so that a verdict never depends on colour alone
 VERDICT_SYMBOL = {PASS: "✓", FAIL: "✗", DEVIATION: "▲", INFO: "●", NOT_TESTED: "○"}
 _REGISTER_ID = re.compile(r"\b([AIR]-\d{2})\b")
-REQUIRED_KEYS = ("schema", "tool", "environment", "started", "wall_time_s", "summary", "requirements", "cases",
-                 "findings")
-# what the template reads of each case and check record, with the type it expects
-CASE_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "status": str, "verdict": str, "checks": list,
-             "figures": list, "tables": list, "setup": dict, "requirements": list, "thesis_refs": list,
-             "findings": list}
-CHECK_KEYS = {"requirement": str, "name": str, "verdict": str, "comparator": str, "unit": str}
 
 
 def template_dir() -> Path:
@@ -49,32 +43,6 @@ def template_dir() -> Path:
         if (d / TEMPLATE).is_file():
             return d
     raise FileNotFoundError(f"report template {TEMPLATE} not found in " + " or ".join(map(str, candidates)))
-
-
-def validate(doc: Mapping[str, Any]) -> None:
-    """Raise ValueError when ``doc`` is not a results document this writer understands."""
-    if doc.get("schema") != SCHEMA:
-        raise ValueError(f"unsupported results schema {doc.get('schema')!r}; expected {SCHEMA!r}")
-    missing = [k for k in REQUIRED_KEYS if k not in doc]
-    if missing:
-        raise ValueError("results document lacks " + ", ".join(missing))
-    if not isinstance(doc["cases"], list):
-        raise ValueError("'cases' is not a list")
-    for i, case in enumerate(doc["cases"]):
-        where = f"cases[{i}]" + (f" ({case.get('id')})" if isinstance(case, Mapping) and "id" in case else "")
-        _validate_record(case, CASE_KEYS, where)
-        for j, check in enumerate(case["checks"]):
-            _validate_record(check, CHECK_KEYS, f"{where}.checks[{j}]")
-
-
-def _validate_record(record: Any, keys: Mapping[str, type], where: str) -> None:
-    if not isinstance(record, Mapping):
-        raise ValueError(f"{where} is not an object")
-    for key, typ in keys.items():
-        if key not in record:
-            raise ValueError(f"{where} lacks {key!r}")
-        if not isinstance(record[key], typ):
-            raise ValueError(f"{where}.{key} is not a {typ.__name__}")
 
 
 def _slug(text: str) -> str:
@@ -129,7 +97,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
         fid = finding_of.get((case_id, text))
         return {"text": text, "anchor": finding_anchor.get(fid) if fid else None, "title": ""}
 
-    lookup = registry.lookup()
+    lookup = registers.lookup()
 
     groups: dict[str, list[Mapping[str, Any]]] = {}
     for r in doc["requirements"]:
@@ -152,7 +120,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
                             for a in case.get("assumptions", [])],
             "findings": [finding_view(case["id"], f) for f in case.get("findings", [])],
         })
-    issues.sort(key=lambda i: -SEVERITY[i["check"]["verdict"]])
+    issues.sort(key=lambda i: VERDICT_ORDER.index(i["check"]["verdict"]))
 
     # which cases use each assumption / reconstruction, which texts cite each inconsistency
     used_by: dict[str, list[str]] = {}
@@ -175,8 +143,8 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
         "finding_anchor": finding_anchor, "groups": groups, "req_counts": req_counts,
         "not_completed": [c for c in cases if c.get("status") != "completed"],
         "issues": issues, "lookup": lookup, "used_by": used_by, "cited_by": cited_by,
-        "assumptions": registry.assumptions(), "reconstructions": registry.reconstructions(),
-        "inconsistencies": registry.inconsistencies(),
+        "assumptions": registers.assumptions(), "reconstructions": registers.reconstructions(),
+        "inconsistencies": registers.inconsistencies(),
         "verdict_order": VERDICT_ORDER, "check_verdicts": (PASS, FAIL, DEVIATION, INFO),
     }
 

@@ -2,9 +2,9 @@
 
 One ``<testsuite>`` per case, one ``<testcase>`` per check. FAIL → ``<failure>``;
 PASS, DEVIATION and INFO pass, with the value, criterion and explanation in
-``<system-out>`` and the verdict as a testcase property. A case whose run ended in
-``error`` (or ``stopped`` without any check) gets an extra testcase "case status" with a
-``<failure>`` carrying the reason. Attributes are written in a fixed order, so the same
+``<system-out>`` and the verdict as a testcase property. A case whose run status alone fails
+it (the record's ``run_failed``: an ``error``, or ``stopped`` without any check) gets an extra
+testcase "case status" with a ``<failure>`` carrying the reason. Attributes are written in a fixed order, so the same
 document gives the same bytes.
 """
 from __future__ import annotations
@@ -16,9 +16,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from ..schema import FAIL
 from . import fmt
-from .aggregate import status_fails
-from f16verify.verify.checks import FAIL
 
 # characters XML 1.0 cannot carry, even escaped
 _ILLEGAL = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
@@ -71,7 +70,7 @@ def _testcases(case: Mapping[str, Any]) -> list[dict[str, Any]]:
         out.append({"name": f"{c['requirement']} {c['name']}", "verdict": c["verdict"],
                     "failure": failure_message(c) if c["verdict"] == FAIL else None, "body": body})
     status = case.get("status", "completed")
-    if status_fails(status, len(out)):
+    if case.get("run_failed", False):  # absent in documents written before the key existed
         reason = case.get("reason") or "no reason given"
         out.append({"name": "case status", "verdict": FAIL, "failure": f"case {status}: {reason}",
                     "body": f"status: {status}\nreason: {reason}", "type": status})

@@ -7,41 +7,17 @@ byte for byte.
 from __future__ import annotations
 
 import json
-import math
 import shutil
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .html import render_html, validate
+from ..schema import dumps, validate
+from .html import render_html
 from .junit import write_junit
 from .pdf import write_pdf
 
 RESULTS, JUNIT, HTML, PDF = "results.json", "junit.xml", "index.html", "report.pdf"
-
-
-def to_json_value(x: Any) -> Any:
-    """``x`` with NaN/±inf → None, tuples → lists, numpy scalars/arrays → Python values, Paths → str."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if x is None or isinstance(x, (bool, int, str)):
-        return x
-    if isinstance(x, Mapping):
-        return {str(k): to_json_value(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [to_json_value(v) for v in x]
-    if isinstance(x, Path):
-        return x.as_posix()
-    if hasattr(x, "tolist"):  # numpy scalar or array
-        return to_json_value(x.tolist())
-    if hasattr(x, "to_dict"):  # a Check that was not converted
-        return to_json_value(x.to_dict())
-    raise TypeError(f"cannot write {type(x).__name__} to results.json")
-
-
-def dumps(doc: Mapping[str, Any]) -> str:
-    """Strict JSON text of the document (sorted keys, indent 1, no NaN/Infinity)."""
-    return json.dumps(to_json_value(doc), sort_keys=True, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 def referenced_files(doc: Mapping[str, Any]) -> list[str]:

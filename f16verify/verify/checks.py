@@ -16,8 +16,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-PASS, FAIL, DEVIATION, INFO = "PASS", "FAIL", "DEVIATION", "INFO"
-VERDICTS = (PASS, FAIL, DEVIATION, INFO)
+from ..schema import DEVIATION, FAIL, INFO, PASS
+
 COMPARATORS = ("<", "<=", ">", ">=", "==", "in", "info")
 
 

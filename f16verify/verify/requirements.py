@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from ..report.registry import requirements
+from ..registers import requirements
 
 
 @lru_cache(maxsize=None)

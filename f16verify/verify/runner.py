@@ -1,7 +1,7 @@
 """Run verification cases: case -> runs -> results -> checks -> case record (results.json schema).
 
 The record of a case is a plain dict (schema ``f16verify-results/1``, see
-:mod:`f16verify.report`).  Signals go to ``cases/<id>/timeseries*.csv`` and figures to
+:mod:`f16verify.schema` and ``docs/results-schema.md``).  Signals go to ``cases/<id>/timeseries*.csv`` and figures to
 ``cases/<id>/*.svg`` inside the output folder.  A run that raises an expected error or leaves
 the envelope never stops the other cases: the case is recorded as failed with the reason.
 """
@@ -17,12 +17,13 @@ import numpy as np
 from ..errors import F16VerifyError
 from ..plant.actuators import ELEVATOR, THROTTLE, step_response
 from ..plant.aircraft import F16
-from ..report.aggregate import case_verdict
+from ..schema import FAIL
 from ..sim.inversion_test import inversion_test
 from ..sim.result import COMPLETED, SimulationResult
 from ..sim.simulator import simulate
+from .aggregate import case_verdict, status_fails
 from .cases import Case
-from .checks import FAIL, Check, judge
+from .checks import Check, judge
 from .metrics import RunContext, compute
 from .procedures import PROCEDURES, ProcedureResult
 from .units import UNITS
@@ -177,6 +178,7 @@ def run_case(case: Case, out_dir: Path) -> dict:
     record["figures"] = _figures(case, results, proc, case_dir)
     record["tables"] = proc.tables + _run_tables(case, results)
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
+    record["run_failed"] = status_fails(record["status"], len(record["checks"]))
     record["verdict"] = case_verdict(record["checks"], record["status"])
     return record
 

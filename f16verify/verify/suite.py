@@ -9,19 +9,23 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import CaseError
-from ..report import aggregate
-from ..report.environment import environment_stamp
-from ..report.registry import inconsistencies, requirements
+from ..registers import inconsistencies, requirements
+from ..schema import SCHEMA
+from . import aggregate
 from .cases import load_case
+from .environment import environment_stamp
 from .runner import run_case
+
 
 def error_record(path: Path, message: str) -> dict:
     """The record of a case file that could not be loaded (it still appears in the report)."""
+    status = "error"
     return {"id": path.stem, "title": f"invalid case file {path.name}", "kind": "analysis",
             "purpose": "the case file could not be loaded", "thesis_refs": [], "requirements": [],
-            "assumptions": [], "setup": {"file": str(path)}, "status": "error", "reason": message,
-            "verdict": "FAIL", "wall_time_s": 0.0, "checks": [], "figures": [], "tables": [], "timeseries": None,
-            "findings": [], "section": ""}
+            "assumptions": [], "setup": {"file": str(path)}, "status": status, "reason": message,
+            "run_failed": aggregate.status_fails(status, 0), "verdict": aggregate.case_verdict([], status),
+            "wall_time_s": 0.0, "checks": [], "figures": [], "tables": [], "timeseries": None, "findings": [],
+            "section": ""}
 
 
 def _run_one(args: tuple[str, str]) -> tuple[dict, str | None]:
@@ -97,8 +101,19 @@ def _findings(cases: list[dict]) -> list[dict]:
 
 
 def build_document(cases: list[dict], started: _dt.datetime, wall_time: float) -> dict:
+    """The results document (schema :data:`~f16verify.schema.SCHEMA`) of the case records of one run.
+
+    Parameters
+    ----------
+    cases
+        The case records, in report order.
+    started
+        When the run started (UTC).
+    wall_time
+        Wall time of the whole run [s].
+    """
     stamp = environment_stamp()
-    return {"schema": aggregate.SCHEMA, **stamp, "started": started.isoformat(timespec="seconds"),
+    return {"schema": SCHEMA, **stamp, "started": started.isoformat(timespec="seconds"),
             "wall_time_s": round(wall_time, 3), "summary": aggregate.summary(cases),
             "requirements": aggregate.requirement_table(cases, requirements()), "cases": cases,
             "findings": _findings(cases)}

@@ -2,7 +2,8 @@
 
 The registers are shipped as package data (``f16verify/data/requirements.json`` and
 ``f16verify/data/spec_register.json``); the loaders return fresh copies, so callers may
-mutate what they get.
+mutate what they get.  Data only: the verification names requirement ids and inconsistencies
+from here, the report their texts.
 """
 from __future__ import annotations
 

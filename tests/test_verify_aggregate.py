@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import pytest
 
-from f16verify.report.aggregate import NOT_TESTED, case_verdict, requirement_table, summary, worst
-from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS, Check
+from f16verify.schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS
+from f16verify.verify.aggregate import case_verdict, requirement_table, status_fails, summary, worst
+from f16verify.verify.checks import Check
 
 
 def chk(req, verdict, name="c"):
@@ -34,6 +35,8 @@ def test_case_status_rules():
     assert case_verdict([chk("REQ-X", PASS)], "error") == FAIL
     assert case_verdict([], "stopped") == FAIL
     assert case_verdict([chk("REQ-X", PASS)], "stopped") == PASS
+    assert status_fails("error", 3) and status_fails("stopped", 0)
+    assert not status_fails("stopped", 1) and not status_fails("completed", 0)
     with pytest.raises(ValueError):
         case_verdict([], "crashed")
     with pytest.raises(ValueError):

@@ -1,4 +1,5 @@
-"""Environment stamp of a run: the ``tool`` and ``environment`` blocks of the results document."""
+"""Environment stamp of a run: the ``tool`` and ``environment`` blocks of the results document
+(:mod:`f16verify.schema`)."""
 from __future__ import annotations
 
 import platform
@@ -44,7 +45,7 @@ def git_revision() -> str | None:
 
 def environment_stamp() -> dict[str, Any]:
     """``{"tool": {...}, "environment": {...}}`` as in schema ``f16verify-results/1``."""
-    from f16verify.plant.tables import data_checksum
+    from ..plant.tables import data_checksum
 
     env = {"python": platform.python_version()}
     env.update({key: _version(dist) for key, dist in _PACKAGES.items()})

@@ -1,4 +1,4 @@
-"""The shipped registers against the spec (Sec. 8.4, 10, 11) and their loaders."""
+"""The shipped registers against the spec (Sec. 8.4, 10, 11) and their loaders; the environment stamp."""
 from __future__ import annotations
 
 import re
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from f16verify.report import registry
-from f16verify.report.environment import environment_stamp
+from f16verify import registers as registry
+from f16verify.verify.environment import environment_stamp
 
 REPO = Path(__file__).resolve().parents[1]
 SPEC_CANDIDATES = [REPO.parent / "shared" / "spec" / "thesis-spec.md", Path("/work/shared/spec/thesis-spec.md")]

@@ -1,14 +1,16 @@
-"""Verdict aggregation: checks → case verdict, checks → requirement table, cases → summary.
+"""Verdict rules: checks → case verdict, checks → requirement table, cases → summary.
 
-Pure functions over plain dicts (``Check.to_dict()`` records and case dicts of the
-``f16verify-results/1`` document); :class:`~f16verify.verify.checks.Check` objects are
-accepted wherever a check dict is.
+Pure functions over plain dicts (``Check.to_dict()`` records and case records of the
+``f16verify-results/1`` document, :mod:`f16verify.schema`); :class:`~f16verify.verify.checks.Check`
+objects are accepted wherever a check dict is.  The verification applies these rules when it
+builds the document; the report only shows what they gave.
 
-Rules (brief of the report writers):
+Rules:
 
 * case: FAIL if any check FAILs, else DEVIATION if any DEVIATION, else PASS if any PASS,
   else INFO (only INFO checks, or none). A case whose run ended in ``error`` is FAIL; a
-  ``stopped`` case without any check is FAIL too (nothing was verified and the run broke off).
+  ``stopped`` case without any check is FAIL too (nothing was verified and the run broke off):
+  :func:`status_fails`, recorded as the case's ``run_failed``.
 * requirement: the worst verdict over all checks naming it, in all cases
   (FAIL > DEVIATION > PASS > INFO); ``NOT TESTED`` when no check names it.
 * summary: check counts per verdict; overall verdict FAIL if any case is FAIL, else PASS.
@@ -18,13 +20,10 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from f16verify.verify.checks import DEVIATION, FAIL, INFO, PASS, VERDICTS
+from ..schema import CASE_STATUSES, DEVIATION, FAIL, INFO, NOT_TESTED, PASS, VERDICTS
 
-SCHEMA = "f16verify-results/1"
-NOT_TESTED = "NOT TESTED"
 # higher = worse; used for "worst over" reductions
 SEVERITY = {INFO: 0, PASS: 1, DEVIATION: 2, FAIL: 3}
-CASE_STATUSES = ("completed", "stopped", "error")
 
 
 def _as_dict(check: Any) -> Mapping[str, Any]:
@@ -51,7 +50,20 @@ def worst(verdicts: Iterable[str]) -> str | None:
 
 
 def status_fails(status: str, n_checks: int) -> bool:
-    """Does the run status alone fail the case (an error, or a stop with nothing checked)?"""
+    """Does the run status alone fail the case?
+
+    Parameters
+    ----------
+    status
+        How the case's runs ended, one of :data:`~f16verify.schema.CASE_STATUSES`.
+    n_checks
+        The number of checks the case recorded.
+
+    Returns
+    -------
+    bool
+        True for an ``error``, and for a ``stopped`` case with no check (nothing was verified).
+    """
     if status not in CASE_STATUSES:
         raise ValueError(f"unknown case status {status!r}; expected one of {CASE_STATUSES}")
     return status == "error" or (status == "stopped" and n_checks == 0)
