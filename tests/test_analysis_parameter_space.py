@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from f16verify.analysis.gamma_regions import crb_rows, parse_boundary, parse_region
-from f16verify.analysis.loop_regions import loop_polynomial, loop_region
+from f16verify.analysis.loop_regions import crb_quadratic, loop_polynomial, loop_region
 from f16verify.analysis.parameter_space import AffinePolynomial, admissible, map_region
-from f16verify.analysis.requirements import crb_quadratic
 from f16verify.errors import UsageError
 from f16verify.plant.actuators import THROTTLE
 

@@ -6,7 +6,6 @@ from f16verify.analysis.api import analyse_loop
 from f16verify.analysis.causes import gain_fit, misprint
 from f16verify.analysis.linear_models import build_model
 from f16verify.analysis.pole_tables import as_complex, compare, printed_units
-from f16verify.analysis.requirements import requirement_checks
 from f16verify.fcs.loops import loop
 
 
@@ -91,21 +90,3 @@ def test_loops_without_published_gains():
     res = analyse_loop("nz2", gains={"Kp1": 5.0, "Kp2": 5.0, "Ki": 1.0}, rm_coefficients=(4.0, 4.0), region=False)
     assert [r["name"] for r in res["situations"]] == ["no_pch", "no_pch", "pch", "pch"]
     assert all(r["published"] is None for r in res["situations"])
-
-
-EXPECTED_VERDICTS = {
-    "REQ-PSA-01": "PASS", "REQ-PSA-02": "PASS", "REQ-PSA-03": "PASS", "REQ-PSA-04": "PASS", "REQ-PSA-05": "PASS",
-    "REQ-TAB-03": "DEVIATION", "REQ-TAB-04": "PASS", "REQ-TAB-05": "DEVIATION", "REQ-TAB-06": "PASS",
-    "REQ-TAB-07": "PASS", "REQ-TAB-08": "DEVIATION", "REQ-TAB-09": "DEVIATION", "REQ-TAB-10": "DEVIATION",
-    "REQ-TAB-11": "DEVIATION", "REQ-TAB-12": "PASS", "REQ-TAB-13": "PASS", "REQ-TAB-14": "PASS", "REQ-TAB-15": "PASS",
-    "REQ-STAB-01": "PASS", "REQ-STAB-02": "DEVIATION", "REQ-STAB-03": "PASS", "REQ-STAB-04": "INFO",
-}
-
-
-def test_requirement_verdicts_as_the_spec_expects():
-    checks = requirement_checks()
-    assert {c.requirement: c.verdict for c in checks} == EXPECTED_VERDICTS
-    by_id = {c.requirement: c for c in checks}
-    assert "I-06" in by_id["REQ-TAB-11"].explanation and "Kp = 3" in by_id["REQ-TAB-11"].explanation
-    assert "I-03" in by_id["REQ-STAB-02"].explanation and "I-04" in by_id["REQ-STAB-02"].explanation
-    assert all(c.to_dict()["passed"] for c in checks)

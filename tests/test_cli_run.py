@@ -151,7 +151,7 @@ def test_run_without_out_leaves_the_run_all_report(tmp_path, monkeypatch):
     (lambda t: t.replace('unit = "deg"', 'unit = "degrees"', 1), "unit: unknown unit 'degrees'"),
     (lambda t: re.sub(r'comparator = "<="\nthreshold = [^\n]+', 'comparator = "in"\nthreshold = 2.0', t, count=1),
      "comparator 'in' needs [low, high]"),
-    (lambda t: re.sub(r'threshold = [0-9.e-]+', 'threshold = "fast"', t, count=1), "needs a number, not 'fast'"),
+    (lambda t: re.sub(r'threshold = [0-9.e-]+', 'threshold = "fast"', t, count=1), "needs a number or procedure:KEY, not 'fast'"),
 ])
 def test_case_errors_found_when_loading(tmp_path, edit, words):
     """Mistakes that would only surface while the case runs are reported when it is loaded."""

@@ -1,21 +1,25 @@
 """Linear stability analysis of the NDI loops (thesis Chapter 4, §4.2; spec Sec. 6.5-6.9, 7, 10.4-10.5).
 
-Public API (stable; imported lazily so that ``command.register`` stays cheap)::
+Numbers only -- pole tables, regions, margins; the verification (:mod:`f16verify.verify`)
+compares them with the requirements.  Public API (stable; imported lazily, so that importing
+the package stays cheap)::
 
     analyse_loop(loop_id, boundary="imag", params=None, rd2_integrator_on="de", *,
                  gains=None, rm_coefficients=None, actuators=None, region=True) -> dict
-    requirement_checks() -> list[Check]          # REQ-PSA-01..05, REQ-TAB-03..15, REQ-STAB-01..04
+    loop_analysis(loop_id) -> dict, loop_region_map(loop_id, boundary="imag") -> RegionMap
+                                                  # the defaults, computed once per process
     region_figure(loop_id="q1", boundary="imag", path=None, *, params=None, **kw) -> str (SVG)
     loop_region(loop_id, boundary="imag", params=None, *, situation="no_pch", gains=None,
                 rm_coefficients=None, actuators=None, rd2_integrator_on="de", inner=None) -> RegionMap
     loop_polynomial(loop_id, params=None, **same) -> (AffinePolynomial, design_point)
     map_region(polys, boundary="imag", *, design_point, params=("k1", "k2"), window=None) -> RegionMap
 
-Modules: :mod:`.linear_models` (block models), :mod:`.variants` (situations and
-as_published/corrected structures), :mod:`.pole_tables` and :mod:`.causes` (comparison with
-Tables 3-11), :mod:`.gamma_regions`, :mod:`.parameter_space`, :mod:`.loop_regions`
-(parameter space approach), :mod:`.figures` (Fig. 33), :mod:`.requirements` (verdicts),
-:mod:`.command` (the ``stability`` CLI command).
+Modules: :mod:`.api` (the entry points above and the answer of ``f16verify stability``),
+:mod:`.linear_models` (block models), :mod:`.variants` (situations and as_published/corrected
+structures), :mod:`.pole_tables` and :mod:`.causes` (comparison with Tables 3-11),
+:mod:`.inconsistencies` (the documented misprints that explain disagreements),
+:mod:`.gamma_regions`, :mod:`.parameter_space`, :mod:`.loop_regions` (parameter space
+approach), :mod:`.figures` (Fig. 33), :mod:`.cache` (the memo of ``f16verify stability``).
 """
 from __future__ import annotations
 
@@ -23,7 +27,8 @@ import importlib
 
 _EXPORTS = {
     "analyse_loop": ".api",
-    "requirement_checks": ".requirements",
+    "loop_analysis": ".api",
+    "loop_region_map": ".api",
     "region_figure": ".figures",
     "loop_region": ".loop_regions",
     "loop_polynomial": ".loop_regions",

@@ -16,9 +16,15 @@ Returned dict (stable; extra keys may be added, none removed)::
 
 ``agrees``/``max_abs_error`` are None where nothing is published (gamma3, nz2 with their designed
 gains, or gains that differ from the printed ones).
+
+Also here: :func:`loop_analysis` and :func:`loop_region_map`, the default-argument pole table and
+region of a loop computed once per process (what the verification cases share), and
+:func:`command_result`, one loop's answer of ``f16verify stability``.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+from functools import lru_cache
 from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
@@ -150,3 +156,62 @@ def with_region(result: dict, region: RegionMap, rd2_integrator_on: str = "de") 
     out = dict(result, region=region.to_dict())
     out["region"]["rd2_integrator_on"] = rd2_integrator_on if result["relative_degree"] == 2 else None
     return out
+
+
+@lru_cache(maxsize=None)
+def loop_analysis(loop_id: str) -> dict:
+    """``analyse_loop(loop_id, region=False)``, computed once per process.
+
+    Every caller gets the same dict: do not modify it.
+    """
+    return analyse_loop(loop_id, region=False)
+
+
+@lru_cache(maxsize=None)
+def loop_region_map(loop_id: str, boundary: str = "imag") -> RegionMap:
+    """``loop_region(loop_id, boundary)`` in the default parameter plane, computed once per process."""
+    from .loop_regions import loop_region
+
+    return loop_region(loop_id, boundary)
+
+
+def command_result(loop_id: str, boundary: str = "imag", params: Sequence[str] | str | None = None,
+                   gains: Mapping[str, float] | None = None, rm_coefficients: Sequence[float] | None = None,
+                   rd2_integrator_on: str = "de", actuator_w0: Sequence[float] | None = None, *,
+                   region: bool = True, plot: str | None = None) -> dict:
+    """One loop's answer of ``f16verify stability``: :func:`analyse_loop`, and the region figure.
+
+    Parameters
+    ----------
+    loop_id, boundary, params, gains, rm_coefficients, rd2_integrator_on
+        As for :func:`analyse_loop`.
+    actuator_w0
+        Natural frequencies [rad/s] of actuator models (the loop's actuator otherwise) whose
+        regions are intersected; None: the loop's actuator.
+    region
+        False for the pole table only.
+    plot
+        Where to write the region figure (``.svg`` or ``.png``); the region is mapped once, for
+        the result and the figure.
+
+    Raises
+    ------
+    UsageError
+        For unknown loops and malformed options (as :func:`analyse_loop`).
+    """
+    from .linear_models import actuator_of
+
+    actuators = [replace(actuator_of(loop_id), w0=w) for w in actuator_w0] if actuator_w0 else None
+    mapped: bool | RegionMap = False
+    if region or plot:
+        from .loop_regions import loop_region
+
+        mapped = loop_region(loop_id, boundary, params, gains=gains, rm_coefficients=rm_coefficients,
+                             actuators=actuators, rd2_integrator_on=rd2_integrator_on)
+    result = analyse_loop(loop_id, boundary, params, rd2_integrator_on, gains=gains, rm_coefficients=rm_coefficients,
+                          actuators=actuators, region=mapped if region else False)
+    if plot:
+        from .figures import region_figure
+
+        region_figure(loop_id, path=plot, region=mapped)
+    return result

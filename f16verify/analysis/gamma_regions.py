@@ -185,3 +185,33 @@ def crb_rows(n: int, sigma: np.ndarray, omega: np.ndarray) -> np.ndarray:
     rows[..., 0, :] = d
     rows[..., 1, 1:] = d[..., :-1]
     return rows
+
+
+def crb_residuals(seed: int = 4, count: int = 200) -> tuple[float, float]:
+    """How exactly the rows of (4.21)-(4.22) vanish at the roots of random polynomials, and only there.
+
+    Each of ``count`` polynomials has a root pair σ ± jω (σ uniform in [-5, 5], ω in [0.1, 10])
+    times a random factor of degree 0-5 (degree 2-7 in all).  The residual of a row is
+    ``|row · a| / (|row| |a|)`` with the ascending coefficients ``a``.
+
+    Returns
+    -------
+    tuple of float
+        The largest residual at the root pairs, and the smallest residual at points
+        σ' ± jω' that are no roots (at least 0.3 from every root).
+    """
+    rng = np.random.default_rng(seed)
+    worst, best_miss = 0.0, np.inf
+    for _ in range(count):
+        sigma, omega = rng.uniform(-5, 5), rng.uniform(0.1, 10)
+        q = rng.normal(size=rng.integers(1, 7))
+        p = np.polymul([1.0, -2 * sigma, sigma**2 + omega**2], q)  # highest first
+        a = p[::-1]
+        rows = crb_rows(len(p) - 1, np.array([sigma]), np.array([omega]))[0]
+        scale = np.linalg.norm(rows, axis=1) * np.linalg.norm(a)
+        worst = max(worst, float(np.max(np.abs(rows @ a) / scale)))
+        s2, w2 = sigma + rng.uniform(0.5, 1.5), omega * rng.uniform(1.2, 2.0)
+        if np.min(np.abs(np.roots(p) - complex(s2, w2))) > 0.3:
+            miss = crb_rows(len(p) - 1, np.array([s2]), np.array([w2]))[0]
+            best_miss = min(best_miss, float(np.max(np.abs(miss @ a) / (np.linalg.norm(miss, axis=1) * np.linalg.norm(a)))))
+    return worst, best_miss

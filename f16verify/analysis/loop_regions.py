@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Mapping, Sequence
 
+import numpy as np
+
 from ..errors import UsageError
 from ..fcs.loops import loop as _loop
 from ..plant.actuators import Actuator
@@ -69,3 +71,15 @@ def loop_region(loop_id: str, boundary: str = "imag", params: Sequence[str] | st
                                     actuator=act, rd2_integrator_on=rd2_integrator_on, inner=inner)
         polys.append(p)
     return map_region(polys, boundary, design_point=design, params=names, window=window, resolution=resolution)
+
+
+def crb_quadratic(region: RegionMap) -> np.ndarray:
+    """The least-squares parabola K_I = c2 K_P^2 + c1 K_P + c0 through the active CRB points of a region.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[c2, c1, c0]`` (the (4.33) form of an RD-1 loop's complex-root boundary).
+    """
+    pts = np.vstack([c.points[c.active] for c in region.curves if c.kind == "crb" and np.any(c.active)])
+    return np.polyfit(pts[:, 0], pts[:, 1], 2)

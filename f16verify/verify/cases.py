@@ -217,12 +217,19 @@ def _validate_setup(ctx: _Ctx, kind: str, where: str, setup: dict) -> dict:
 
 
 def _check_threshold(ctx: _Ctx, where: str, comparator: str, threshold: Any) -> None:
-    """The threshold a comparator can use: a number (an order), [low, high] (``in``), any scalar (``==``)."""
+    """The threshold a comparator can use: a number (an order), [low, high] (``in``), any scalar (``==``);
+    an order may also take its threshold from a value of the case's procedure (``procedure:KEY``)."""
+    from .checks import ORDER_COMPARATORS
+    from .metrics import is_procedure_value
+
     def number(v):
         return isinstance(v, (int, float)) and not isinstance(v, bool)
 
     if threshold is None:
         raise ctx.error(where, f"comparator {comparator!r} needs a threshold")
+    if is_procedure_value(threshold) and comparator not in ORDER_COMPARATORS:
+        raise ctx.error(where, f"a threshold taken from a procedure value ({threshold!r}) needs one of the "
+                               f"comparators {', '.join(ORDER_COMPARATORS)}, not {comparator!r}")
     if comparator == "in":
         if not (isinstance(threshold, list) and len(threshold) == 2 and all(map(number, threshold))
                 and threshold[0] <= threshold[1]):
@@ -230,8 +237,29 @@ def _check_threshold(ctx: _Ctx, where: str, comparator: str, threshold: Any) -> 
     elif comparator == "==":
         if not isinstance(threshold, (bool, int, float, str)):
             raise ctx.error(where, f"comparator '==' needs a number, boolean or string, not {threshold!r}")
-    elif not number(threshold):
-        raise ctx.error(where, f"comparator {comparator!r} needs a number, not {threshold!r}")
+    elif not (number(threshold) or is_procedure_value(threshold)):
+        raise ctx.error(where, f"comparator {comparator!r} needs a number or procedure:KEY, not {threshold!r}")
+
+
+def _check_procedure_reference(ctx: _Ctx, where: str, kind: str, reference: str) -> None:
+    """``procedure:KEY`` names a value of an analysis case's procedure: it needs a key and an analysis case."""
+    if reference.partition(":")[2] == "":
+        raise ctx.error(where, f"{reference!r} names no value; expected procedure:KEY")
+    if kind != "analysis":
+        raise ctx.error(where, f"{reference!r}: procedure values exist in analysis cases only, not in a {kind} case")
+
+
+def _check_expected_deviation(ctx: _Ctx, where: str, text: str) -> None:
+    """An expected deviation names the documented thesis inconsistencies (I-xx of spec Sec. 11.2) that explain it."""
+    from .checks import inconsistency_ids
+    from .requirements import register_inconsistency_ids
+
+    named = inconsistency_ids(text)
+    if not named:
+        raise ctx.error(where, f"names no documented inconsistency (I-xx, spec Sec. 11.2): {text!r}")
+    unknown = sorted(named - register_inconsistency_ids())
+    if unknown:
+        raise ctx.error(where, f"unknown inconsistency {', '.join(unknown)} (not in the spec register)")
 
 
 def load_case(path: str | Path) -> Case:
@@ -280,7 +308,7 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise ctx.error("runs", "run names must be unique")
-    from .metrics import METRICS
+    from .metrics import METRICS, is_procedure_value
 
     checks = []
     for i, c in enumerate(top["checks"]):
@@ -296,7 +324,9 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
         if c["requirement"] not in top["requirements"]:
             raise ctx.error(f"{where}.requirement", f"{c['requirement']} is not listed in the case's requirements")
         metric = c["metric"]
-        if metric not in METRICS and not metric.startswith("procedure:"):
+        if is_procedure_value(metric):
+            _check_procedure_reference(ctx, f"{where}.metric", kind, metric)
+        elif metric not in METRICS:
             raise ctx.error(f"{where}.metric", f"unknown metric {metric!r}; valid metrics: {', '.join(sorted(METRICS))}")
         if c.get("run") is not None and c["run"] not in names:
             raise ctx.error(f"{where}.run", f"no run named {c['run']!r}; runs: {', '.join(names)}")
@@ -307,6 +337,10 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
             raise ctx.error(f"{where}.comparator", f"unknown comparator {comparator!r}; valid: {', '.join(COMPARATORS)}")
         if comparator != "info":
             _check_threshold(ctx, f"{where}.threshold", comparator, c.get("threshold"))
+            if is_procedure_value(c["threshold"]):
+                _check_procedure_reference(ctx, f"{where}.threshold", kind, c["threshold"])
+        if "expected_deviation" in c:
+            _check_expected_deviation(ctx, f"{where}.expected_deviation", c["expected_deviation"])
         factor(c.get("unit", ""), f"{ctx.path}: {where}.unit: ")
         checks.append(CheckSpec(c["requirement"], c["name"], metric, c.get("run"), comparator, c.get("threshold"),
                                 c.get("unit", ""), c.get("reference"), c.get("expected_deviation"), c.get("note", ""),

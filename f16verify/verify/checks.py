@@ -8,17 +8,29 @@ prints one, the published reference value) and carries a verdict:
   (spec Sec. 11.2, ``I-xx``); the explanation says which one;
 * ``INFO`` — a reported value without a pass/fail claim.
 
-Only ``FAIL`` counts as a failed check (``passed`` is False only for FAIL).
+Only ``FAIL`` counts as a failed check (``passed`` is False only for FAIL).  The verdict names
+are those of the results document (:mod:`f16verify.schema`).
 """
 from __future__ import annotations
 
 import math
+import re
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from ..schema import DEVIATION, FAIL, INFO, PASS
+from .values import Disagreement
 
 COMPARATORS = ("<", "<=", ">", ">=", "==", "in", "info")
+ORDER_COMPARATORS = ("<", "<=", ">", ">=")
+# how a documented thesis inconsistency is named (spec Sec. 11.2)
+INCONSISTENCY_ID = re.compile(r"\bI-\d{2}\b")
+
+
+def inconsistency_ids(text: str | None) -> frozenset[str]:
+    """The inconsistency ids (``I-xx``) named in a text, e.g. a case file's ``expected_deviation``."""
+    return frozenset(INCONSISTENCY_ID.findall(text or ""))
 
 
 def compare(value: float, comparator: str, threshold: Any) -> bool:
@@ -66,12 +78,28 @@ class Check:
 
 def judge(requirement: str, name: str, value: Any, comparator: str, threshold: Any, *, unit: str = "",
           reference: Any = None, expected_deviation: str | None = None, explanation: str = "",
-          details: dict | None = None) -> Check:
+          details: dict | None = None, disagreements: Sequence[Disagreement] | None = None) -> Check:
     """Build a check and its verdict.
 
-    ``expected_deviation`` names a documented thesis inconsistency: a failed comparison
-    then becomes ``DEVIATION`` with that explanation; a comparison that unexpectedly
-    holds stays ``PASS`` (and says so).
+    Parameters
+    ----------
+    requirement, name, value, comparator, threshold, unit, reference
+        As in :class:`Check` (value and threshold in ``unit``).
+    expected_deviation
+        The documented thesis inconsistency the case file expects (``I-xx``, with or without
+        its text).  Without ``disagreements``, a failed comparison then becomes ``DEVIATION``
+        with this text appended to the explanation.  A comparison that holds stays ``PASS``
+        (and says that a deviation was expected).
+    explanation
+        Why the value is what it is.
+    details
+        Further data for the record.
+    disagreements
+        For a value that counts disagreements with the thesis: each one with the inconsistency
+        that explains it.  A failed comparison is then a ``DEVIATION`` only if every
+        disagreement is explained and every explaining inconsistency is one that
+        ``expected_deviation`` names; the explanation quotes their statements.  Otherwise it
+        is a ``FAIL`` whose explanation names what is not explained or not expected.
     """
     if comparator == "info":
         return Check(requirement, name, value, comparator, threshold, unit, reference, INFO, explanation,
@@ -80,12 +108,38 @@ def judge(requirement: str, name: str, value: Any, comparator: str, threshold: A
     if ok:
         verdict = PASS
         if expected_deviation:
-            explanation = (explanation + " " if explanation else "") + \
-                f"(a deviation was expected from {expected_deviation}, but the comparison holds)"
+            explanation = _then(explanation, f"(a deviation was expected from {expected_deviation}, "
+                                             "but the comparison holds)")
+    elif disagreements is not None:
+        verdict, explanation = _attributed(explanation, disagreements, inconsistency_ids(expected_deviation))
     elif expected_deviation:
         verdict = DEVIATION
-        explanation = (explanation + " " if explanation else "") + expected_deviation
+        explanation = _then(explanation, expected_deviation)
     else:
         verdict = FAIL
     return Check(requirement, name, value, comparator, threshold, unit, reference, verdict, explanation,
                  details or {})
+
+
+def _then(text: str, more: str) -> str:
+    return f"{text} {more}" if text else more
+
+
+def _attributed(explanation: str, disagreements: Iterable[Disagreement],
+                expected: frozenset[str]) -> tuple[str, str]:
+    """(verdict, explanation) of a failed comparison whose disagreements carry their attribution."""
+    found = list(disagreements)
+    unexplained = [d.what for d in found if d.inconsistency is None]
+    statements = {d.inconsistency: d.statement or d.inconsistency for d in found if d.inconsistency}
+    unexpected = sorted(set(statements) - expected)
+    if found and not unexplained and not unexpected:
+        return DEVIATION, _then(explanation, "; ".join(statements[i] for i in sorted(statements)))
+    problems = []
+    if not found:
+        problems.append("the comparison fails, but no disagreement was attributed")
+    if unexplained:
+        problems.append("not explained by a documented inconsistency: " + "; ".join(unexplained))
+    if unexpected:
+        problems.append("explained by " + "; ".join(statements[i] for i in unexpected)
+                        + " -- not expected by the case file (expected_deviation)")
+    return FAIL, _then(explanation, "; ".join(problems))

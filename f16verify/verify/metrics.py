@@ -18,6 +18,7 @@ from ..errors import CaseError
 from ..plant.actuators import ELEVATOR, THROTTLE
 
 METRICS: dict[str, Callable] = {}
+PROCEDURE = "procedure:"  # prefix of a metric (or threshold) that names a value of the case's procedure
 
 
 def metric(fn: Callable) -> Callable:
@@ -336,10 +337,16 @@ def value_at(ctx, run=None, signal="", time=0.0, normalise=None):
     return _scale(float(np.interp(time, r.t, r[signal])), normalise)
 
 
+def is_procedure_value(name: Any) -> bool:
+    """Does ``name`` (a check's metric or threshold) name a value of the case's procedure, ``procedure:KEY``?"""
+    return isinstance(name, str) and name.startswith(PROCEDURE)
+
+
 def compute(ctx: RunContext, name: str, run: str | None, params: dict) -> Any:
-    """Evaluate metric ``name`` (or ``procedure:KEY``) for one check."""
-    if name.startswith("procedure:"):
-        key = name.split(":", 1)[1]
+    """Evaluate metric ``name`` for one check, or look up the procedure value ``procedure:KEY``
+    (a plain value or a :class:`~f16verify.verify.values.Measured`)."""
+    if is_procedure_value(name):
+        key = name[len(PROCEDURE):]
         if key not in ctx.procedure:
             raise CaseError(f"procedure produced no value {key!r}; available: {', '.join(sorted(ctx.procedure))}")
         return ctx.procedure[key]

@@ -1,14 +1,13 @@
 """Analysis procedures of the non-simulation cases (plant, actuators, loop structure, stability).
 
 Each procedure computes named values from the model (the case file's checks compare them with
-their thresholds via ``metric = "procedure:KEY"``) and may add tables, figures and ready-made
-checks (the stability analysis judges pole tables itself, spec Sec. 10.5).
+their thresholds via ``metric = "procedure:KEY"``) and may add tables and figures.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -27,8 +26,7 @@ PROCEDURES: dict[str, Callable] = {}
 
 @dataclass
 class ProcedureResult:
-    values: dict = field(default_factory=dict)
-    checks: list = field(default_factory=list)
+    values: Mapping = field(default_factory=dict)  # a dict, or LazyValues computed when a check uses them
     tables: list = field(default_factory=list)
     figures: list = field(default_factory=list)  # (name, svg text, caption)
 
@@ -208,15 +206,19 @@ def actuator_random(case) -> ProcedureResult:
 
 @procedure
 def stability(case) -> ProcedureResult:
-    """Tables 3-11, Fig. 33 and the parameter-space requirements (spec 10.4-10.5), by the analysis package."""
-    from ..analysis import cache, region_figure
-    from ..analysis.api import with_region
-    from ..analysis.requirements import loop_analysis, loop_region_map, requirement_checks
-    from . import plots  # noqa: F401 - deterministic SVG settings before any figure is drawn
+    """Tables 3-11, Fig. 33 and the parameter-space requirements (spec 10.4-10.5), by the analysis package.
 
-    loops = case.runs[0].setup.get("loops") or [s.id for s in all_loops() if s.table is not None]
-    # the checks and the tables below share one pole table and one region per loop (cached per process)
-    checks = requirement_checks(case.requirements)
+    Values: those of :func:`.stability_values.stability_values`, each computed when a check of
+    the case uses it.  Tables and figures: the pole table and the Γ-region of each of the case's
+    loops (default: every tabulated loop).
+    """
+    from ..analysis import cache, region_figure
+    from ..analysis.api import loop_analysis, loop_region_map, with_region
+    from . import plots  # noqa: F401 - deterministic SVG settings before any figure is drawn
+    from .stability_values import stability_values, tabulated_loops
+
+    loops = case.runs[0].setup.get("loops") or tabulated_loops()
+    # the values and the tables below share one pole table and one region per loop (cached per process)
     tables, figures = [], []
     for lid in loops:
         res = loop_analysis(lid)
@@ -247,7 +249,7 @@ def stability(case) -> ProcedureResult:
         margin = region.margin
         figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the ({', '.join(region.params)}) "
                         f"plane, design point marked (margin {format(margin, '.3g') if np.isfinite(margin) else 'n/a'})"))
-    return ProcedureResult(checks=checks, tables=tables, figures=figures)
+    return ProcedureResult(values=stability_values(), tables=tables, figures=figures)
 
 
 def _fmt_roots(pairs) -> str:

@@ -22,11 +22,12 @@ from ..sim.inversion_test import inversion_test
 from ..sim.result import COMPLETED, SimulationResult
 from ..sim.simulator import simulate
 from .aggregate import case_verdict, status_fails
-from .cases import Case
+from .cases import Case, CheckSpec
 from .checks import Check, judge
-from .metrics import RunContext, compute
+from .metrics import RunContext, compute, is_procedure_value
 from .procedures import PROCEDURES, ProcedureResult
 from .units import UNITS
+from .values import measured
 
 
 def _plant(setup: dict) -> F16:
@@ -86,16 +87,39 @@ def _display(value: Any, unit: str) -> Any:
     return value
 
 
-def _check(spec, ctx: RunContext) -> Check:
+def evaluate_check(spec: CheckSpec, ctx: RunContext) -> Check:
+    """Evaluate one check of the case file: its metric (a plain or a measured value) against its threshold."""
+    # a check that cannot be evaluated fails alone, with its reason
     try:
-        value = _display(compute(ctx, spec.metric, spec.run, spec.params), spec.unit)
-        return judge(spec.requirement, spec.name, value, spec.comparator, spec.threshold, unit=spec.unit,
-                     reference=spec.reference, expected_deviation=spec.expected_deviation, explanation=spec.note,
-                     details={"metric": spec.metric, "run": spec.run,
-                              **({"params": spec.params} if spec.params else {})})
-    except Exception as exc:  # noqa: BLE001 - one check that cannot be evaluated fails alone, with its reason
-        return Check(spec.requirement, spec.name, None, spec.comparator, spec.threshold, spec.unit, spec.reference,
-                     FAIL, f"metric could not be computed: {_reason(exc)}")
+        threshold = _threshold(spec, ctx)
+    except Exception as exc:  # noqa: BLE001
+        return _not_evaluated(spec, f"threshold could not be computed: {_reason(exc)}")
+    try:
+        m = measured(compute(ctx, spec.metric, spec.run, spec.params))
+        provenance = {"metric": spec.metric, "run": spec.run}
+        if spec.params:
+            provenance["params"] = spec.params
+        if is_procedure_value(spec.threshold):
+            provenance["threshold"] = spec.threshold
+        return judge(spec.requirement, spec.name, _display(m.value, spec.unit), spec.comparator, threshold,
+                     unit=spec.unit, reference=spec.reference, expected_deviation=spec.expected_deviation,
+                     explanation=" ".join(text for text in (m.explanation, spec.note) if text),
+                     details={**m.details, **provenance}, disagreements=m.disagreements)
+    except Exception as exc:  # noqa: BLE001
+        return _not_evaluated(spec, f"metric could not be computed: {_reason(exc)}")
+
+
+def _threshold(spec: CheckSpec, ctx: RunContext) -> Any:
+    """The check's threshold in its unit: as written, or the procedure value it names (``procedure:KEY``)."""
+    if is_procedure_value(spec.threshold):
+        return _display(measured(compute(ctx, spec.threshold, None, {})).value, spec.unit)
+    return spec.threshold
+
+
+def _not_evaluated(spec: CheckSpec, why: str) -> Check:
+    """A FAIL record of a check without a value."""
+    return Check(spec.requirement, spec.name, None, spec.comparator, spec.threshold, spec.unit, spec.reference,
+                 FAIL, why)
 
 
 def _reason(exc: Exception) -> str:
@@ -154,10 +178,9 @@ def run_case(case: Case, out_dir: Path) -> dict:
         record["reason"] = "; ".join(f"run {n}: {r.reason}" for n, r in stopped.items())
     checks: list[Check] = []
     if record["status"] == "error":
-        checks = [Check(s.requirement, s.name, None, s.comparator, s.threshold, s.unit, s.reference, FAIL,
-                        f"case could not run: {record['reason']}") for s in case.checks]
+        checks = [_not_evaluated(s, f"case could not run: {record['reason']}") for s in case.checks]
     else:
-        checks = [_check(s, ctx) for s in case.checks] + list(proc.checks)
+        checks = [evaluate_check(s, ctx) for s in case.checks]
         judged_runs = {s.run or case.runs[0].name for s in case.checks if s.metric in ("completed", "stop_time")}
         if any(s.metric == "all_completed" for s in case.checks):
             judged_runs = set(results)
