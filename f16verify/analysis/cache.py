@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 _PKG = Path(__file__).resolve().parents[1]
-_SOURCES = ("analysis/*.py", "fcs/*.py", "plant/actuators.py", "data/*.json", "verify/checks.py", "errors.py")
+_SOURCES = ("analysis/*.py", "fcs/*.py", "plant/actuators.py", "data/*.json", "errors.py")
 _LIBRARIES = ("control", "numpy", "scipy")
 MAX_ENTRIES = 500  # the oldest entries beyond this are deleted when a new one is stored
 
@@ -88,6 +88,46 @@ def store(k: str, value: Any) -> None:
         _prune(folder)
     except OSError:  # a read-only home must not break the command
         pass
+
+
+def stability_results(loops: Sequence[str], boundary: str = "imag", params: str | None = None,
+                      gains: dict | None = None, rm: Sequence[float] | None = None, rd2: str = "de",
+                      w0: Sequence[float] | None = None, no_region: bool = False,
+                      plot: str | None = None) -> list[dict]:
+    """The answer of ``f16verify stability`` for each loop: from the memo, else analysed and stored.
+
+    Parameters
+    ----------
+    loops
+        Loop ids, answered in this order.
+    boundary, params, gains, rm, rd2, w0, no_region
+        The command's options (see :func:`command_key`; ``rm`` the reference-model coefficients,
+        ``rd2`` the RD-2 integrator placement, ``w0`` actuator natural frequencies [rad/s]).
+    plot
+        Where to write the region figure: the loop is then analysed even when the memo has it.
+
+    Returns
+    -------
+    list of dict
+        One :func:`~f16verify.analysis.api.analyse_loop` result per loop, as JSON types.
+
+    Raises
+    ------
+    UsageError
+        For malformed options (from the analysis; a memo hit never raises).
+    """
+    results = []
+    for loop in loops:
+        k = command_key(loop, boundary, params, gains, rm, rd2, w0, no_region)
+        result = None if plot else load(k)
+        if result is None:
+            from .api import command_result  # python-control only for an answer the memo does not have
+
+            result = plain(command_result(loop, boundary, params, gains, rm, rd2, w0, region=not no_region,
+                                          plot=plot))
+            store(k, result)
+        results.append(result)
+    return results
 
 
 def remember(loop: str, result: dict) -> None:

@@ -1,7 +1,8 @@
 """The ``f16verify`` command line: thin — it parses, calls the package and prints.
 
 Exit codes: 0 success (every required check passes), 1 a check failed, 2 usage or input error.
-Expected errors print one line on stderr, never a traceback.
+Expected errors print one line on stderr, never a traceback.  The commands ``trim``, ``list``,
+``run``, ``run-all`` and ``report`` are here, ``stability`` in :mod:`.stability`.
 """
 from __future__ import annotations
 
@@ -14,7 +15,9 @@ from typing import Optional
 
 import typer
 
-from .errors import F16VerifyError
+from ..errors import F16VerifyError
+from . import stability
+from .exits import fail
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Verify NDI control of the F-16 pitch dynamics (Leitão 2008) and write the evidence as a report.")
@@ -25,12 +28,6 @@ def _root() -> None:
     """f16verify: plant, NDI loops, stability analysis and verification report."""
 
 
-def fail(message: str, code: int = 2) -> None:
-    """Print a one-line error and exit."""
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
-
-
 @app.command()
 def trim(speed: float = typer.Option(150.0, help="true airspeed [m/s]"),
          altitude: float = typer.Option(5000.0, help="altitude [m]"),
@@ -38,9 +35,9 @@ def trim(speed: float = typer.Option(150.0, help="true airspeed [m/s]"),
          variant: str = typer.Option("sonneveldt", help="aerodynamic data variant: sonneveldt | russell"),
          as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
     """Trim the aircraft in wings-level flight and print the trim point and its modes."""
-    from .plant import F16, linearise, longitudinal_modes
-    from .plant import trim as trim_fn
-    from .plant.trim import trim_nz
+    from ..plant import F16, linearise, longitudinal_modes
+    from ..plant import trim as trim_fn
+    from ..plant.trim import trim_nz
 
     try:
         aircraft = F16(variant=variant)
@@ -77,8 +74,8 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
     import datetime as dt
     import time
 
-    from .report.writer import write_report
-    from .verify.suite import build_document, run_cases
+    from ..report.writer import write_report
+    from ..verify.suite import build_document, run_cases
 
     started = dt.datetime.now(dt.timezone.utc)
     t0 = time.perf_counter()
@@ -113,7 +110,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
 @app.command("list")
 def list_cases(folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
     """List the verification cases with their requirement ids."""
-    from .verify.cases import discover, load_case
+    from ..verify.cases import discover, load_case
 
     for path in discover(folder):
         try:
@@ -130,7 +127,7 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
         pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
         jobs: int = typer.Option(1, min=1, help="parallel worker processes")) -> None:
     """Run the given cases and write their report."""
-    from .verify.cases import resolve
+    from ..verify.cases import resolve
 
     try:
         paths = [resolve(c) for c in cases]
@@ -145,8 +142,8 @@ def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder
             jobs: int = typer.Option(0, min=0, help="parallel worker processes (0: up to 2)"),
             folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
     """Run every verification case and write the HTML/PDF/JUnit/JSON report."""
-    from .verify.cases import discover
-    from .verify.suite import default_jobs
+    from ..verify.cases import discover
+    from ..verify.suite import default_jobs
 
     paths = discover(folder)
     if not paths:
@@ -159,7 +156,7 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
            out: Optional[Path] = typer.Option(None, help="output folder (default: next to results.json)"),
            pdf: bool = typer.Option(False, "--pdf/--no-pdf")) -> None:
     """Re-render the report from results.json without re-running anything."""
-    from .report.writer import rerender
+    from ..report.writer import rerender
 
     if not results_json.is_file():
         fail(f"{results_json}: no such file")
@@ -171,13 +168,7 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
         typer.echo(f"  {name}: {path}")
 
 
-def _register_subcommands() -> None:
-    from .analysis.command import register
-
-    register(app)
-
-
-_register_subcommands()
+stability.register(app)
 
 
 def main() -> None:
@@ -203,7 +194,3 @@ def main() -> None:
                    err=True)
         sys.exit(2)
     sys.exit(code if isinstance(code, int) else 0)
-
-
-if __name__ == "__main__":
-    main()

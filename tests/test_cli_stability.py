@@ -1,12 +1,16 @@
 """The ``stability`` command registered into a small local Typer app."""
 import json
+import os
 import re
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 import typer
 from typer.testing import CliRunner
 
-from f16verify.analysis.command import register
+from f16verify.cli.stability import register
 
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
 
@@ -136,7 +140,7 @@ def test_memo_key_follows_arguments_and_library_versions(monkeypatch):
 def test_stability_case_leaves_the_command_answer_in_the_memo(app, tmp_path, monkeypatch):
     """run-all's stability cases store what `stability --loop X` would compute (same JSON)."""
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    from f16verify.analysis import command
+    from f16verify.analysis import api
     from f16verify.verify.cases import case_dir, load_case
     from f16verify.verify.procedures import PROCEDURES
 
@@ -147,7 +151,7 @@ def test_stability_case_leaves_the_command_answer_in_the_memo(app, tmp_path, mon
         raise AssertionError("analysed although the case stored the result")
 
     with monkeypatch.context() as m:
-        m.setattr(command, "_analyse", no_analysis)
+        m.setattr(api, "command_result", no_analysis)
         code, from_memo, _ = run(app, "--loop", "V1", "--json")
     assert code == 0
     monkeypatch.setenv("F16VERIFY_NO_CACHE", "1")
@@ -167,3 +171,19 @@ def test_loop_all_uses_the_per_loop_memo(app, tmp_path, monkeypatch):
     everything = json.loads(run(app, "--loop", "all", "--json", "--no-region")[1])
     assert [r["loop"] for r in everything][:4] == ["q1", "V1", "theta1", "theta2"]
     assert everything[3]["note"] == "from the memo"
+
+
+def test_a_memo_hit_imports_neither_the_analysis_nor_python_control(tmp_path):
+    """``python -m f16verify.cli stability`` in fresh processes: the second call is served by the memo."""
+    probe = ("import atexit, sys, runpy; atexit.register(lambda: print(sorted(m for m in ('control', "
+             "'f16verify.analysis.api') if m in sys.modules), file=sys.stderr)); "
+             "sys.argv = ['f16verify', 'stability', '--loop', 'theta1', '--no-region', '--json']; "
+             "runpy.run_module('f16verify.cli', run_name='__main__')")
+    env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path), CI="1")
+    repo = Path(__file__).resolve().parents[1]
+    first, second = (subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, cwd=repo)
+                     for _ in range(2))
+    assert first.returncode == second.returncode == 0, first.stderr + second.stderr
+    assert first.stderr.strip().splitlines()[-1] == "['control', 'f16verify.analysis.api']"
+    assert second.stderr.strip().splitlines()[-1] == "[]"
+    assert json.loads(first.stdout) == json.loads(second.stdout)

@@ -14,6 +14,9 @@ Examples::
 gamma3 and nz2 (no gains in the thesis) are analysed with the designed gains of
 ``data/designed_gains.json``; ``--gains`` and ``--rm`` override any loop's gains and reference
 model.  Usage errors print one line on stderr and exit with code 2.
+
+The command parses, asks :func:`f16verify.analysis.cache.stability_results` (the memo, else the
+analysis) and prints.  A call the memo answers imports neither the analysis nor python-control.
 """
 from __future__ import annotations
 
@@ -23,12 +26,10 @@ from typing import Optional
 
 import typer
 
+from ..errors import F16VerifyError
+from .exits import fail
+
 SYNTAX_GAINS = "NAME=VALUE[,NAME=VALUE...]"
-
-
-def _fail(message: str) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(2)
 
 
 def _parse_gains(text: Optional[str]) -> Optional[dict]:
@@ -42,7 +43,7 @@ def _parse_gains(text: Optional[str]) -> Optional[dict]:
                 raise ValueError
             out[name.strip()] = float(value)
         except ValueError:
-            _fail(f"malformed --gains {text!r}; expected {SYNTAX_GAINS}, e.g. Kp=5,Ki=1")
+            fail(f"malformed --gains {text!r}; expected {SYNTAX_GAINS}, e.g. Kp=5,Ki=1")
     return out
 
 
@@ -52,11 +53,11 @@ def _parse_floats(text: Optional[str], option: str) -> Optional[list]:
     try:
         return [float(v) for v in text.split(",")]
     except ValueError:
-        _fail(f"malformed {option} {text!r}; expected comma-separated numbers")
+        fail(f"malformed {option} {text!r}; expected comma-separated numbers")
 
 
 def _rows(result: dict) -> list[list[str]]:
-    from .pole_tables import as_complex, fmt_list
+    from ..analysis.pole_tables import as_complex, fmt_list
 
     rows = []
     for s in result["situations"]:
@@ -149,19 +150,24 @@ def register(app: typer.Typer) -> None:
         no_region: bool = typer.Option(False, "--no-region", help="pole table only"),
     ) -> None:
         """Pole/zero tables of the loop(s) beside Tables 3-11 and the parameter-space region."""
+        from ..analysis.cache import stability_results
         from ..fcs.loops import LOOP_IDS
 
         if loop != "all" and loop not in LOOP_IDS:
-            _fail(f"unknown loop {loop!r}; valid: {', '.join(LOOP_IDS)}, all")
+            fail(f"unknown loop {loop!r}; valid: {', '.join(LOOP_IDS)}, all")
         g = _parse_gains(gains)
         rm_c = _parse_floats(rm, "--rm")
         w0s = _parse_floats(actuator_w0, "--actuator-w0")
         if loop == "all" and (g or rm_c or plot):
-            _fail("--gains, --rm and --plot need a single --loop")
+            fail("--gains, --rm and --plot need a single --loop")
         if plot and not plot.lower().endswith((".svg", ".png")):
-            _fail(f"--plot file must end in .svg or .png, not {plot!r}")
+            fail(f"--plot file must end in .svg or .png, not {plot!r}")
 
-        results = _results(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot)
+        try:
+            results = stability_results(LOOP_IDS if loop == "all" else [loop], boundary, params, g, rm_c,
+                                        rd2_integrator, w0s, no_region, plot)
+        except F16VerifyError as exc:
+            fail(str(exc))
         if as_json:
             typer.echo(json.dumps(results if loop == "all" else results[0]))
             return
@@ -170,46 +176,3 @@ def register(app: typer.Typer) -> None:
             typer.echo("")
         if plot:
             typer.echo(f"region figure written to {plot}")
-
-
-def _results(loop, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot) -> list[dict]:
-    """The result of every requested loop: from the memo where it is there, else analysed and stored."""
-    from ..fcs.loops import LOOP_IDS
-    from . import cache
-
-    results = []
-    for lid in (LOOP_IDS if loop == "all" else [loop]):
-        k = cache.command_key(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region)
-        res = None if plot else cache.load(k)
-        if res is None:
-            res = cache.plain(_analyse(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot))
-            cache.store(k, res)
-        results.append(res)
-    return results
-
-
-def _analyse(lid, boundary, params, g, rm_c, rd2_integrator, w0s, no_region, plot) -> dict:
-    """Analyse one loop (imports python-control) and draw its region figure if asked."""
-    from dataclasses import replace
-
-    from ..errors import F16VerifyError
-    from .api import analyse_loop
-    from .linear_models import actuator_of
-
-    try:
-        acts = [replace(actuator_of(lid), w0=w) for w in w0s] if w0s else None
-        region = False
-        if not no_region or plot:  # mapped once, for the result and the figure
-            from .loop_regions import loop_region
-
-            region = loop_region(lid, boundary, params, gains=g, rm_coefficients=rm_c, actuators=acts,
-                                 rd2_integrator_on=rd2_integrator)
-        res = analyse_loop(lid, boundary, params, rd2_integrator, gains=g, rm_coefficients=rm_c,
-                           actuators=acts, region=False if no_region else region)
-        if plot:
-            from .figures import region_figure
-
-            region_figure(lid, path=plot, region=region)
-    except F16VerifyError as exc:
-        _fail(str(exc))
-    return res
