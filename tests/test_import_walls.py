@@ -152,12 +152,14 @@ def test_the_graph_sees_every_kind_of_import(import_graph):
 
 
 def test_no_import_crosses_a_wall(import_graph):
-    assert violations(import_graph) == []
+    bad = violations(import_graph)
+    assert not bad, "imports across a wall:\n" + "\n".join(bad)
 
 
 def test_no_import_circle_between_modules(import_graph):
     g = {a: {b for b in targets if (a, b) not in PENDING_EDGES} for a, targets in import_graph.items()}
-    assert circles(g) == []
+    found = circles(g)
+    assert not found, "import circles:\n" + "\n".join(" <-> ".join(c) for c in found)
 
 
 def test_no_import_circle_between_sub_packages(import_graph):
@@ -165,7 +167,8 @@ def test_no_import_circle_between_sub_packages(import_graph):
     parts: dict[str, set[str]] = {}
     for a, b in edges:
         parts.setdefault(a, set()).add(b)
-    assert circles(parts) == []
+    found = circles(parts)
+    assert not found, "circles between sub-packages:\n" + "\n".join(" <-> ".join(c) for c in found)
 
 
 def test_the_checks_can_fail():
