@@ -141,13 +141,28 @@ def import_graph() -> dict[str, set[str]]:
     return graph()
 
 
-def test_the_graph_sees_every_kind_of_import(import_graph):
-    """Relative, absolute, package-level and function-level imports are all found."""
+def test_every_kind_of_import_is_seen(tmp_path):
+    """Absolute and relative, module- and function-level, type-only, from a module and from a package."""
+    known = {"f16verify", "f16verify.errors", "f16verify.schema", "f16verify.plant", "f16verify.plant.tables",
+             "f16verify.sim", "f16verify.sim.signals", "f16verify.verify", "f16verify.verify.checks",
+             "f16verify.analysis", "f16verify.analysis.api", "f16verify.report", "f16verify.report.writer"}
+    module = tmp_path / "runner.py"
+    module.write_text("import numpy\nimport f16verify\nimport f16verify.plant.tables as T\n"
+                      "from f16verify.sim import signals, simulate\nfrom ..schema import FAIL\n"
+                      "from . import checks\nif TYPE_CHECKING:\n    from ..analysis.api import loop_analysis\n"
+                      "def run():\n    from ..errors import CaseError\n")
+    assert imports_of("f16verify.verify.runner", module, known) == {
+        "f16verify", "f16verify.plant.tables", "f16verify.sim.signals", "f16verify.sim", "f16verify.schema",
+        "f16verify.verify.checks", "f16verify.analysis.api", "f16verify.errors"}
+    package = tmp_path / "__init__.py"
+    package.write_text("from .writer import rerender\nfrom .. import schema\n")
+    assert imports_of("f16verify.report", package, known) == {"f16verify.report.writer", "f16verify.schema"}
+
+
+def test_the_graph_covers_the_package(import_graph):
     g = import_graph
-    assert "f16verify.errors" in g["f16verify.verify.units"]  # from ..errors import CaseError
-    assert "f16verify.plant.tables" in g["f16verify.verify.environment"]  # inside a function, absolute
-    assert "f16verify" in g["f16verify.verify.environment"]  # import f16verify
-    assert "f16verify.analysis.cache" in g["f16verify.verify.procedures"]  # from ..analysis import cache
+    assert {"f16verify", "f16verify.cli", "f16verify.cli.stability", "f16verify.schema"} <= set(g)
+    assert "f16verify.plant.tables" in g["f16verify.verify.environment"]  # an import inside a function
     assert "f16verify.verify.aggregate" in g["f16verify.verify.runner"]
 
 

@@ -111,6 +111,17 @@ def test_lazy_values_compute_each_value_once_and_only_when_asked():
     assert calls == ["a"]
 
 
+def test_a_case_computes_only_the_values_its_checks_use(monkeypatch):
+    """The pole-table cases never map a region (only PSA's values need one)."""
+    def no_region(*_args, **_kwargs):
+        raise AssertionError("a region was mapped")
+
+    monkeypatch.setattr(SV, "loop_region_map", no_region)
+    assert [c.verdict for c in checks_of("TAB-04")] == [PASS]
+    assert all(c.verdict != FAIL for c in checks_of("STAB"))
+    assert "a region was mapped" in checks_of("PSA")[0].explanation
+
+
 def test_the_stability_values_are_those_the_case_files_name():
     """Every procedure value a stability case references exists, and every value is used by a case."""
     names = set(SV.stability_values())

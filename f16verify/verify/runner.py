@@ -1,7 +1,7 @@
 """Run verification cases: case -> runs -> results -> checks -> case record (results.json schema).
 
-The record of a case is a plain dict (schema ``f16verify-results/1``, see
-:mod:`f16verify.schema` and ``docs/results-schema.md``).  Signals go to ``cases/<id>/timeseries*.csv`` and figures to
+The record of a case is a plain dict (schema ``f16verify-results/1``, see :mod:`f16verify.schema`
+and ``docs/results-schema.md``).  Signals go to ``cases/<id>/timeseries*.csv`` and figures to
 ``cases/<id>/*.svg`` inside the output folder.  A run that raises an expected error or leaves
 the envelope never stops the other cases: the case is recorded as failed with the reason.
 """

@@ -170,11 +170,11 @@ def table_disagreements(loop_id: str) -> Measured:
                     details={"rows": [{k: r[k] for k in ("name", "variant", "structure", "inner_rm", "agrees",
                                                          "max_abs_error", "note")} for r in rows],
                              "disagreements": [list(d) for d in found]},
-                    disagreements=tuple(_attributed("{} {}/{} {}".format(*d), EXPECTED_DEVIATIONS.get(d))
+                    disagreements=tuple(_disagreement("{} {}/{} {}".format(*d), EXPECTED_DEVIATIONS.get(d))
                                         for d in found))
 
 
-def _attributed(what: str, inconsistency: str | None) -> Disagreement:
+def _disagreement(what: str, inconsistency: str | None) -> Disagreement:
     return Disagreement(what, inconsistency, statement(inconsistency) if inconsistency else "")
 
 
@@ -300,7 +300,7 @@ def unstable_situations() -> Measured:
                     unstable.append(((lid, name), f"{lid}/{name} with {r['inner_rm']}: {fmt_list(bad, 3)}"))
     return Measured(len(unstable),
                     explanation=f"{n} situations; unstable: " + ("; ".join(t for _, t in unstable) or "none") + ".",
-                    disagreements=tuple(_attributed(text, EXPECTED_UNSTABLE.get(key)) for key, text in unstable))
+                    disagreements=tuple(_disagreement(text, EXPECTED_UNSTABLE.get(key)) for key, text in unstable))
 
 
 def q1_largest_real_part(situation: str) -> Measured:
