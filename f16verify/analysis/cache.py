@@ -2,7 +2,8 @@
 
 Importing python-control costs ~1.1-1.3 s on a 2-core machine (it pulls in scipy.signal and
 matplotlib.pyplot), several times the analysis of one loop (0.13-0.29 s).  A call whose result
-is in the memo needs neither, and answers in ~0.3 s.  The stability cases of ``run-all`` store
+is in the memo needs neither, and answers in ~0.3 s.  :func:`stability_results` is the policy
+the command follows: look up, else analyse and store.  The stability cases of ``run-all`` store
 the default-argument result of every loop they analyse (:func:`remember`), so after a run-all
 ``f16verify stability --loop X`` is served from the memo even the first time it is called.
 
