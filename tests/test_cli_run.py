@@ -83,7 +83,7 @@ def test_run_all_keeps_good_results_when_one_case_is_invalid(tmp_path):
     doc = json.loads((tmp_path / "o" / "results.json").read_text())
     by_id = {c["id"]: c for c in doc["cases"]}
     assert by_id["PLT-ATM"]["verdict"] == "PASS"
-    assert by_id["BROKEN"]["status"] == "error" and by_id["BROKEN"]["verdict"] == "FAIL"
+    assert by_id["BROKEN"]["status"] == "error" and by_id["BROKEN"]["verdict"] == "FAIL" and by_id["BROKEN"]["run_failed"]
     assert "BROKEN" in (tmp_path / "o" / "index.html").read_text()
 
 
@@ -151,7 +151,7 @@ def test_run_without_out_leaves_the_run_all_report(tmp_path, monkeypatch):
     (lambda t: t.replace('unit = "deg"', 'unit = "degrees"', 1), "unit: unknown unit 'degrees'"),
     (lambda t: re.sub(r'comparator = "<="\nthreshold = [^\n]+', 'comparator = "in"\nthreshold = 2.0', t, count=1),
      "comparator 'in' needs [low, high]"),
-    (lambda t: re.sub(r'threshold = [0-9.e-]+', 'threshold = "fast"', t, count=1), "needs a number, not 'fast'"),
+    (lambda t: re.sub(r'threshold = [0-9.e-]+', 'threshold = "fast"', t, count=1), "needs a number or procedure:KEY, not 'fast'"),
 ])
 def test_case_errors_found_when_loading(tmp_path, edit, words):
     """Mistakes that would only surface while the case runs are reported when it is loaded."""
@@ -188,6 +188,7 @@ def test_a_case_that_crashes_while_running_keeps_the_others(tmp_path, monkeypatc
     assert by_id["PLT-ATM"]["verdict"] == "PASS"
     assert by_id["CRASH"]["status"] == "error" and by_id["CRASH"]["verdict"] == "FAIL"
     assert by_id["CRASH"]["reason"] == "ZeroDivisionError: division by zero"
+    assert by_id["CRASH"]["run_failed"] is True and by_id["PLT-ATM"]["run_failed"] is False
     assert all(k["verdict"] == "FAIL" for k in by_id["CRASH"]["checks"]) and by_id["CRASH"]["checks"]
 
 
