@@ -1,0 +1,245 @@
+"""Targeted physics mutants: does the test suite catch a wrong sign or a dropped term? (run on demand)
+
+    python scripts/mutation_check.py [--jobs 2] [--only ID ...] [--list] [--json OUT.json]
+
+Each mutant replaces one exact snippet of a source file (it must occur exactly once) by a
+wrong one: a sign flip, a dropped term, a swapped index, a wrong weight — in the equations of
+motion, aerodynamics, atmosphere, propulsion, actuators, the inversion laws, nu_hat, the
+reference models, error controllers and PCH, the integrator, the simulator, the inversion
+harness and the linear analysis.  For each mutant the working tree is copied to a temporary
+folder, the mutant applied, and the README's test command (``python -m pytest``, stopping at
+the first failure) run against the copy with its own kernel cache; a failing suite kills the
+mutant.  Prints one line per mutant and the kill rate; exit code 0 when every mutant is killed.
+
+A mutant needs a fresh numba compilation (~15 s) and then the suite up to its first failure;
+the whole list takes roughly 30-60 minutes on 2 cores with ``--jobs 2``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COPY = ("f16verify", "tests", "cases", "templates", "pyproject.toml")
+
+
+@dataclass(frozen=True)
+class Mutant:
+    id: str
+    file: str
+    old: str
+    new: str
+    what: str
+
+
+MUTANTS = [
+    # --- plant: equations of motion and outputs (2.17)-(2.41)
+    Mutant("EOM-gravity-x", "f16verify/plant/aircraft.py", "sfx = -D + thrust * ca - m * g * sg",
+           "sfx = -D + thrust * ca + m * g * sg", "sign of m g sin(gamma) in the x force sum (2.17)"),
+    Mutant("EOM-gravity-z", "f16verify/plant/aircraft.py", "sfz = -L - thrust * sa + m * g * cg",
+           "sfz = -L - thrust * sa - m * g * cg", "sign of m g cos(gamma) in the z force sum (2.17)"),
+    Mutant("EOM-thrust-z", "f16verify/plant/aircraft.py", "sfz = -L - thrust * sa + m * g * cg",
+           "sfz = -L + m * g * cg", "thrust dropped from the z force sum (2.17)"),
+    Mutant("EOM-drag", "f16verify/plant/aircraft.py", "D = -X * ca - Z * sa  # (2.27)",
+           "D = -X * ca + Z * sa  # (2.27)", "sign in the drag of (2.27)"),
+    Mutant("EOM-lift", "f16verify/plant/aircraft.py", "L = X * sa - Z * ca", "L = X * sa + Z * ca",
+           "sign in the lift of (2.27)"),
+    Mutant("EOM-alpha-dot", "f16verify/plant/aircraft.py", "adot = q + sfz / (m * v)  # (2.35)",
+           "adot = q - sfz / (m * v)  # (2.35)", "sign in alpha' (2.35)"),
+    Mutant("EOM-nz", "f16verify/plant/aircraft.py", "out.nz = (L + thrust * sa) / (m * g)",
+           "out.nz = (L - thrust * sa) / (m * g)", "sign of the thrust term of n_z (2.41)"),
+    Mutant("EOM-thrust-moment", "f16verify/plant/aircraft.py", "sm = M + thrust * p.z_tp",
+           "sm = M - thrust * p.z_tp", "sign of the thrust moment (2.25)"),
+    Mutant("EOM-altitude", "f16verify/plant/aircraft.py", "dx[IH] = v * math.sin(gamma)  # (2.39), R-06",
+           "dx[IH] = -v * math.sin(gamma)  # (2.39), R-06", "sign of h' (2.39)"),
+    # --- plant: the on-board model's partials and derivative chain (3.38), (3.51)-(3.75)
+    Mutant("CHAIN-L-alpha", "f16verify/plant/aircraft.py", "l_alpha = -D + la_part  # (3.55)",
+           "l_alpha = D + la_part  # (3.55)", "sign of the drag in L_alpha (3.55)"),
+    Mutant("CHAIN-K-alpha", "f16verify/plant/aircraft.py", "k_alpha = l_alpha + thrust * ca  # (3.60)",
+           "k_alpha = l_alpha - thrust * ca  # (3.60)", "sign of T cos(alpha) in K_alpha (3.60)"),
+    Mutant("CHAIN-gravity", "f16verify/plant/aircraft.py", "- thrust * ca * adot - m * g * sg * gdot  # (3.53)",
+           "- thrust * ca * adot + m * g * sg * gdot  # (3.53)", "sign of m g sin(gamma) gamma' in (3.53)"),
+    Mutant("CHAIN-thrust", "f16verify/plant/aircraft.py", "- thrust * ca * adot - m * g * sg * gdot  # (3.53)",
+           "- m * g * sg * gdot  # (3.53)", "T cos(alpha) alpha' dropped from (3.53)"),
+    Mutant("CHAIN-lift-damping", "f16verify/plant/aircraft.py", "sfz_dot -= l_q * qdot", "sfz_dot += l_q * qdot",
+           "sign of the lift damping L_q q' (R-10 option)"),
+    Mutant("CHAIN-gamma-ddot", "f16verify/plant/aircraft.py",
+           "gddot = -sfz_dot / (m * v) + vdot * sfz / (m * v * v)  # (3.63)",
+           "gddot = -sfz_dot / (m * v) - vdot * sfz / (m * v * v)  # (3.63)", "sign of the V' term of (3.63)"),
+    Mutant("CHAIN-nz-dot", "f16verify/plant/aircraft.py", "out.nz_dot = v / g * gddot + gdot * (vdot / g - sg)",
+           "out.nz_dot = v / g * gddot + gdot * (vdot / g + sg)", "sign of sin(gamma) in (3.75)"),
+    Mutant("CHAIN-L-aa", "f16verify/plant/aircraft.py", "+ 2.0 * out.CZ_alpha * sa) - L  # (3.70)",
+           "+ 2.0 * out.CZ_alpha * sa) + L  # (3.70)", "sign of -L in (3.70)"),
+    Mutant("CHAIN-B-eta", "f16verify/plant/aircraft.py", "out.B_eta = qbar * S * cbar * out.Cm_eta",
+           "out.B_eta = qbar * S * out.Cm_eta", "chord dropped from B_eta (3.38)"),
+    # --- plant: aerodynamics, atmosphere, propulsion, actuators
+    Mutant("AERO-cg-transfer", "f16verify/plant/aerodynamics.py",
+           "cm = cz * cg_arm + el * md + (lm - m0) + qhat * qm + dcm + ds",
+           "cm = -cz * cg_arm + el * md + (lm - m0) + qhat * qm + dcm + ds", "sign of the cg transfer in (2.33)"),
+    Mutant("AERO-lef-bracket", "f16verify/plant/aerodynamics.py", "cx = xd + (lx - x0) + qhat * qx",
+           "cx = xd + (lx + x0) + qhat * qx", "sign in the LEF bracket of (2.29)"),
+    Mutant("AERO-eta-el-product", "f16verify/plant/aerodynamics.py",
+           "cm_e = zd_e * cg_arm + el * md_e + el_e * md + ds_e", "cm_e = zd_e * cg_arm + el * md_e + ds_e",
+           "product-rule term eta_el' C_m,d dropped from dC_m/d(eta)"),
+    Mutant("AERO-eta0-column", "f16verify/plant/aerodynamics.py", "ie0, we0 = 2, 0.0", "ie0, we0 = 1, 0.0",
+           "C_*,d(alpha, 0) read from the wrong DH1 column"),
+    Mutant("ATM-pressure", "f16verify/plant/atmosphere.py", "p = P0 * base**EXP_P", "p = P0 * base**EXP_RHO",
+           "wrong exponent of the troposphere pressure (2.19)"),
+    Mutant("ENGINE-slope", "f16verify/plant/propulsion.py", "return t_idle + s_lo * dth, s_lo, s_lo",
+           "return t_idle - s_lo * dth, s_lo, s_lo", "sign of the lower throttle segment (2.24)"),
+    Mutant("ACT-damping", "f16verify/plant/actuators.py", "acc = k0 * (u_cmd - u) - k1 * w",
+           "acc = k0 * (u_cmd - u) + k1 * w", "sign of the actuator damping (2.42)"),
+    Mutant("ACT-rate-limit", "f16verify/plant/actuators.py", "if (w >= p.rate_max and acc > 0.0)",
+           "if (w >= p.rate_max and acc < 0.0)", "rate-limit rule 2 inverted"),
+    Mutant("ACT-windup", "f16verify/plant/actuators.py", "u, w = p.u_max, 0.0", "u, w = p.u_max, w",
+           "rate kept at the upper position stop (rule 4)"),
+    # --- fcs: inversion laws (3.38)-(3.78)
+    Mutant("LAW-alpha2-gravity", "f16verify/fcs/inversion.py", "+ q.gamma_dot * m * g * math.sin(gam)) / (m * v)",
+           "- q.gamma_dot * m * g * math.sin(gam)) / (m * v)", "sign of m g sin(gamma) gamma' in the alpha2 law (3.58)"),
+    Mutant("LAW-alpha2-eta", "f16verify/fcs/inversion.py", "return nu + (q.alpha_dot * q.K_alpha + two_l_sfz + eta_term",
+           "return nu + (q.alpha_dot * q.K_alpha + two_l_sfz", "L_eta eta' dropped from the alpha2 law (3.58)"),
+    Mutant("LAW-gamma1-gravity", "f16verify/fcs/inversion.py", "- m * g * math.cos(gam))) / q.K_alpha",
+           "+ m * g * math.cos(gam))) / q.K_alpha", "sign of m g cos(gamma) in the gamma1 law (3.62)"),
+    Mutant("LAW-gamma2-eta", "f16verify/fcs/inversion.py", "+ q.sum_Fx) - eta_term - two_l_sfz - damp) / q.K_alpha",
+           "+ q.sum_Fx) + eta_term - two_l_sfz - damp) / q.K_alpha", "sign of L_eta eta' in the gamma2 law (3.66)"),
+    Mutant("LAW-nz1-gravity", "f16verify/fcs/inversion.py", "(q.L_alpha_coef + m * g * math.sin(gam))",
+           "(q.L_alpha_coef - m * g * math.sin(gam))", "sign of m g sin(gamma) in the nz1 law (3.77)"),
+    Mutant("LAW-V1", "f16verify/fcs/inversion.py", "return q.throttle + demand / (slope * math.cos(alpha))",
+           "return q.throttle + demand / slope", "cos(alpha) dropped from the V1 law (3.44)"),
+    Mutant("LAW-alpha1", "f16verify/fcs/inversion.py", "return nu - q.sum_Fz / (m * v)",
+           "return nu + q.sum_Fz / (m * v)", "sign in the alpha1 law (3.50)"),
+    Mutant("LAW-nz2", "f16verify/fcs/inversion.py", "+ q.gamma_dot ** 2 * math.cos(gam))",
+           "- q.gamma_dot ** 2 * math.cos(gam))", "sign of gamma'^2 cos(gamma) in the nz2 demand (3.78)"),
+    Mutant("LAW-allocation", "f16verify/fcs/inversion.py", "return q.eta + (p.iyy * nu_qdot - q.sum_M) / b, True",
+           "return q.eta + (p.iyy * nu_qdot + q.sum_M) / b, True", "sign of the moment in the allocation (3.40)"),
+    # --- fcs: nu_hat (3.67)-(3.69), (3.78)
+    Mutant("NUHAT-gamma3-gravity", "f16verify/fcs/onboard.py", "+ m * g * math.sin(gam) * gddot",
+           "- m * g * math.sin(gam) * gddot", "sign of m g sin(gamma) gamma'' in (3.69)"),
+    Mutant("NUHAT-gamma3-V", "f16verify/fcs/onboard.py", "- 2.0 * vdot * vdot / (v * v) * q.sum_Fz)",
+           "+ 2.0 * vdot * vdot / (v * v) * q.sum_Fz)", "sign of the V'^2 term of (3.69)"),
+    Mutant("NUHAT-nz2", "f16verify/fcs/onboard.py", "- gdot * gdot * math.cos(gam)", "+ gdot * gdot * math.cos(gam)",
+           "sign of gamma'^2 cos(gamma) in n_z'' (3.78)"),
+    Mutant("NUHAT-theta1", "f16verify/fcs/onboard.py", "        if order == 1:\n            return q.q\n",
+           "        if order == 1:\n            return q.q_dot\n", "theta1 nu_hat is q' instead of q"),
+    # --- fcs: reference models, error controllers, PCH (4.1), (4.9), (4.18)-(4.19)
+    Mutant("PCH-hedge-sign", "f16verify/fcs/controller.py", "dxc[rm + j] = nu_rm - nu_h if sl.pch else nu_rm",
+           "dxc[rm + j] = nu_rm + nu_h if sl.pch else nu_rm", "sign of the hedge in the RM (4.19)"),
+    Mutant("EC-error-sign", "f16verify/fcs/controller.py", "e_j = xc[rm + j] - y[j]", "e_j = y[j] - xc[rm + j]",
+           "sign of the tracking error e = y_RM - y"),
+    Mutant("RM-a1", "f16verify/fcs/controller.py", "nu_rm -= sl.a[1] * xc[rm + 1]", "nu_rm += sl.a[1] * xc[rm + 1]",
+           "sign of the a1 term of the RM (4.1)"),
+    Mutant("EC-rd2-integrator", "f16verify/fcs/error_controller.py",
+           'ki = [0.0, g["Ki"]] if rd2_integrator_on == "de" else [g["Ki"], 0.0]',
+           'ki = [g["Ki"], 0.0] if rd2_integrator_on == "de" else [0.0, g["Ki"]]', "RD-2 integrator forms swapped"),
+    Mutant("EC-rd3-gains", "f16verify/fcs/error_controller.py", 'return [g["Kp3"], g["Kp2"], g["Kp1"]]',
+           'return [g["Kp1"], g["Kp2"], g["Kp3"]]', "RD-3 proportional gains in the wrong order (4.42)"),
+    # --- sim: the integrator and the simulator
+    Mutant("RK4-weights", "f16verify/sim/rk4.py", "k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i]",
+           "k[0, i] + k[1, i] + 3.0 * k[2, i] + k[3, i]", "RK4 stage weights"),
+    Mutant("RK4-stage-time", "f16verify/sim/rk4.py", "STAGE_C = (0.5, 0.5, 1.0)", "STAGE_C = (0.5, 1.0, 1.0)",
+           "RK4 stage 3 evaluated at the wrong point"),
+    Mutant("SIM-stage-commands", "f16verify/sim/kernel.py", "cmds[k, 1 if stage < 2 else 2]", "cmds[k, 0]",
+           "commands of RK4 stages 2-4 taken at t_k"),
+    Mutant("SIM-eta-acceleration", "f16verify/sim/kernel.py",
+           "_, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd_prev, m.elevator)",
+           "_, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], m.trim_elevator, m.elevator)",
+           "elevator acceleration from the trim command instead of the previous one"),
+    Mutant("SIM-rm-initial", "f16verify/sim/simulator.py",
+           "x0[first: first + spec.relative_degree] = y[:spec.relative_degree]", "x0[first] = y[0]",
+           "RM derivative states not started on the measured derivatives"),
+    Mutant("HARNESS-memory", "f16verify/sim/inversion_test.py",
+           "eta_3, eta_2, eta_1, dth_1 = eta_2, eta_1, eta_k, dth_k",
+           "eta_3, eta_2, eta_1, dth_1 = eta_2, eta_1, eta_1, dth_k", "memory block not updated (3.35)"),
+    # --- analysis: block models and the parameter space approach
+    Mutant("ANA-hedge", "f16verify/analysis/linear_models.py", "B[-1, 1] = -1.0", "B[-1, 1] = 1.0",
+           "sign of the hedge in the analysis RM block (Fig. 30)"),
+    Mutant("ANA-error", "f16verify/analysis/linear_models.py",
+           'control.summing_junction([f"y_rm[{i}]", f"-y[{i}]"], f"e[{i}]"',
+           'control.summing_junction([f"-y_rm[{i}]", f"y[{i}]"], f"e[{i}]"', "sign of the error in the block model"),
+    Mutant("ANA-crb-recursion", "f16verify/analysis/gamma_regions.py",
+           "d[..., i + 1] = 2.0 * sigma * d[..., i] - r2 * d[..., i - 1]",
+           "d[..., i + 1] = 2.0 * sigma * d[..., i] + r2 * d[..., i - 1]", "sign in the d_i recursion (4.22)"),
+    Mutant("ANA-tolerance", "f16verify/analysis/pole_tables.py", "return 0.01 + 0.005 * abs(published)",
+           "return 0.1 + 0.005 * abs(published)", "table-agreement tolerance ten times looser (spec Sec. 10)"),
+]
+
+
+def check_applicable(mutants: list[Mutant]) -> list[str]:
+    """Problems: a snippet that does not occur exactly once in its file."""
+    problems = []
+    for m in mutants:
+        n = (ROOT / m.file).read_text().count(m.old)
+        if n != 1:
+            problems.append(f"{m.id}: snippet found {n} times in {m.file}")
+    return problems
+
+
+def run_one(m: Mutant, timeout: float) -> dict:
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix=f"mutant-{m.id}-") as tmp:
+        tree = Path(tmp) / "tree"
+        tree.mkdir()
+        for name in COPY:
+            src = ROOT / name
+            if src.is_dir():
+                shutil.copytree(src, tree / name, symlinks=True, ignore=shutil.ignore_patterns("__pycache__"))
+            else:
+                shutil.copy2(src, tree / name)
+        target = tree / m.file
+        target.write_text(target.read_text().replace(m.old, m.new, 1))
+        env = dict(os.environ, PYTHONPATH=str(tree), XDG_CACHE_HOME=str(Path(tmp) / "cache"),
+                   PYTHONDONTWRITEBYTECODE="1", NUMBA_NUM_THREADS="1")
+        env.pop("NUMBA_CACHE_DIR", None)
+        try:
+            out = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"], cwd=tree,
+                                 env=env, capture_output=True, text=True, timeout=timeout)
+            killed, rc = out.returncode != 0, out.returncode
+            tail = [line for line in out.stdout.splitlines() if line.startswith(("FAILED", "ERROR"))]
+            by = tail[0] if tail else (out.stdout.strip().splitlines() or ["?"])[-1]
+        except subprocess.TimeoutExpired:
+            killed, rc, by = True, None, f"suite timed out after {timeout:.0f} s"
+    return {"id": m.id, "file": m.file, "what": m.what, "killed": killed, "returncode": rc, "by": by,
+            "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--jobs", type=int, default=1, help="mutants run at the same time")
+    ap.add_argument("--only", nargs="*", help="mutant ids to run")
+    ap.add_argument("--list", action="store_true", help="list the mutants and check that they apply")
+    ap.add_argument("--timeout", type=float, default=1200.0, help="seconds for one suite run")
+    ap.add_argument("--json", type=Path, help="write the results to this file")
+    args = ap.parse_args()
+    mutants = [m for m in MUTANTS if not args.only or m.id in args.only]
+    problems = check_applicable(mutants)
+    if args.list or problems:
+        for m in mutants:
+            print(f"{m.id:24s} {m.file:38s} {m.what}")
+        for p in problems:
+            print("NOT APPLICABLE:", p)
+        print(f"{len(mutants)} mutants")
+        return 1 if problems else 0
+    results = []
+    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        for r in pool.map(lambda m: run_one(m, args.timeout), mutants):
+            results.append(r)
+            print(f"{'killed  ' if r['killed'] else 'SURVIVED'} {r['id']:24s} {r['seconds']:7.1f} s  {r['by'][:100]}",
+                  flush=True)
+    killed = sum(r["killed"] for r in results)
+    print(f"{killed}/{len(results)} mutants killed ({100.0 * killed / len(results):.1f} %)")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+    return 0 if killed == len(results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
