@@ -117,17 +117,50 @@ def analyse_loop(loop_id: str, boundary: str = "imag", params: Sequence[str] | s
                  rd2_integrator_on: str = "de", *, gains: Mapping[str, float] | None = None,
                  rm_coefficients: Sequence[float] | None = None, actuators: Sequence[Actuator] | None = None,
                  region: bool | RegionMap = True) -> dict:
-    """Linear analysis of one loop: pole table of every situation/variant and the Γ-region.
+    """Linear analysis of one loop under ideal inversion (thesis §4.2): pole tables and Γ-region.
 
-    ``boundary``: Γ spec (see :mod:`.gamma_regions`); ``params``: two gain names for the
-    parameter plane (default Kp,Ki / Kp1,Kp2); ``rd2_integrator_on``: RD-2 controller whose
-    characteristic polynomial is mapped (the pole table always shows both forms for RD-2
-    loops); ``gains``/``rm_coefficients``: override the gains and reference model (Tables 3-11, the
-    designed ones for gamma3/nz2); ``actuators``: several actuator models intersect the region (the pole
-    table then uses the nominal actuator; a single non-nominal one is used for the table too,
-    without table comparison); ``region``: False for the pole table only, or a
-    :class:`RegionMap` already mapped with the same arguments (saves mapping it twice).
-    Raises :class:`UsageError` for unknown loops, malformed options, missing gains.
+    Parameters
+    ----------
+    loop_id : str
+        One of the eleven loops (q1, V1, theta1, theta2, alpha1, alpha2, gamma1, gamma2, gamma3,
+        nz1, nz2).
+    boundary : str
+        The Γ specification (:data:`.gamma_regions.BOUNDARY_SYNTAX`), e.g. ``"imag"`` or
+        ``"hyperbola:1,0.5"``; σ in 1/s, ζ dimensionless.
+    params : str or pair of str, optional
+        Two gain names spanning the parameter plane (default Kp,Ki for RD-1, Kp1,Kp2 otherwise).
+    rd2_integrator_on : {"de", "e"}
+        RD-2 controller whose characteristic polynomial is mapped (the pole table shows both).
+    gains : Mapping[str, float], optional
+        Gains replacing the published ones (Tables 3-11; designed ones for gamma3/nz2).
+    rm_coefficients : sequence of float, optional
+        Reference-model coefficients a0, a1, ... (4.1) replacing the loop's.
+    actuators : sequence of Actuator, optional
+        Several actuator models intersect the region (the pole table then uses the nominal
+        one); a single non-nominal actuator is used for the table too, without table comparison.
+    region : bool or RegionMap
+        False for the pole table only; True to map the region; or a :class:`RegionMap` already
+        mapped with the same arguments.
+
+    Returns
+    -------
+    dict
+        The schema of the module docstring: per situation/variant the zeros and poles [1/s]
+        beside the printed ones, agreement, causes of a disagreement and the documented
+        inconsistency that explains it; the region with design point and margin (gain units).
+
+    Raises
+    ------
+    UsageError
+        Unknown loop, malformed option or missing gains.
+
+    Examples
+    --------
+    >>> res = analyse_loop("q1", region=False)
+    >>> [(s["name"], s["agrees"]) for s in res["situations"]]
+    [('no_pch', False), ('pch', True)]
+    >>> res["situations"][0]["expected_deviation"][:4]
+    'I-01'
     """
     spec = _loop(loop_id)
     if rd2_integrator_on not in RD2_INTEGRATOR:

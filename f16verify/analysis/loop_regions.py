@@ -63,7 +63,43 @@ def loop_region(loop_id: str, boundary: str = "imag", params: Sequence[str] | st
                 rm_coefficients: Sequence[float] | None = None, actuators: Sequence[Actuator] | None = None,
                 rd2_integrator_on: str = "de", inner: InnerReferenceModel | None = None,
                 window=None, resolution: int = 121) -> RegionMap:
-    """The Γ-admissible region of two gains of ``loop_id`` (intersected over ``actuators``)."""
+    """The Γ-admissible region of two gains of a loop's characteristic polynomial (§4.2.2, Fig. 33).
+
+    Parameters
+    ----------
+    loop_id : str
+        The loop; its published (or designed) gains and reference model unless overridden.
+    boundary : str
+        The Γ specification, e.g. ``"imag"``, ``"shifted:0.8+sector:0.5"`` (σ in 1/s).
+    params : str or pair of str, optional
+        The two gains of the plane (default Kp,Ki for RD-1, Kp1,Kp2 otherwise).
+    situation : {"no_pch", "next_inner_rm", "pch"}
+        Which closed loop's error dynamics (4.25)-(4.44) are mapped.
+    gains, rm_coefficients : optional
+        Override the other gains and the reference model.
+    actuators : sequence of Actuator, optional
+        Intersect the region over these actuator models (robust region).
+    rd2_integrator_on : {"de", "e"}
+        RD-2 error-controller form.
+    inner : InnerReferenceModel, optional
+        Inner-loop RM of ``next_inner_rm`` (default: the loop's own inner loop).
+    window : ((k1_lo, k1_hi), (k2_lo, k2_hi)), optional
+        The plane shown (default: the bounding box of the active boundaries).
+    resolution : int
+        Cells per axis of the classification grid.
+
+    Returns
+    -------
+    RegionMap
+        Root boundaries (RRB, CRB, IRB) with their active parts, cell classification, design
+        point, whether it is admissible and its margin (distance in gain units).
+
+    Examples
+    --------
+    >>> reg = loop_region("q1")
+    >>> reg.params, reg.design_point.tolist(), bool(reg.inside)
+    (('Kp', 'Ki'), [5.0, 1.0], True)
+    """
     names = parse_params(loop_id, params)
     polys, design = [], None
     for act in (actuators or [None]):

@@ -482,14 +482,39 @@ def _auto_window(polys, regions, design, root_scales, test) -> np.ndarray:
 def map_region(polys: Sequence[AffinePolynomial | Callable], boundary: str | Sequence = "imag", *,
                design_point: Sequence[float], params: Sequence[str] = ("k1", "k2"),
                window: Sequence[Sequence[float]] | None = None, resolution: int = 121) -> RegionMap:
-    """Map the Γ-admissible region of (k1, k2) for one or several models.
+    """Map the Γ-admissible region of two parameters (k1, k2) for one or several models (§4.2.1).
 
-    ``polys``: :class:`AffinePolynomial` objects or callables ``f(k1, k2) -> coefficients``
-    (identified around ``design_point``).  The admissible set is the intersection over all
-    polynomials and all regions of ``boundary``.  ``window`` defaults to the bounding box of
-    the boundaries that delimit the admissible set.  Returns a :class:`RegionMap` with the
-    boundaries (active parts marked), the cell classification, whether the design point is
-    admissible and its distance (margin, in parameter units) to the nearest active boundary.
+    Parameters
+    ----------
+    polys : sequence of AffinePolynomial or callables
+        Characteristic polynomials affine in (k1, k2), or functions ``f(k1, k2) -> coefficients``
+        (highest power first) identified around ``design_point``.  The admissible set is the
+        intersection over all of them and all regions of ``boundary``.
+    boundary : str or sequence of GammaRegion
+        Γ specification (:data:`.gamma_regions.BOUNDARY_SYNTAX`).
+    design_point : (float, float)
+        The (k1, k2) of the design; its margin is measured from here.
+    params : (str, str)
+        Names of k1 and k2 (for figures and the JSON form).
+    window : ((float, float), (float, float)), optional
+        The mapped window (default: the bounding box of the boundaries that delimit the set).
+    resolution : int
+        Cells per axis of the classification grid.
+
+    Returns
+    -------
+    RegionMap
+        The boundaries with their active parts (RRB/CRB/IRB, (4.20)-(4.22)), the cell
+        classification, whether the design point is admissible and its distance to the nearest
+        active boundary (margin, in parameter units).
+
+    Examples
+    --------
+    >>> # s^2 + k1 s + k2: Hurwitz for k1 > 0 and k2 > 0
+    >>> reg = map_region([lambda k1, k2: np.array([1.0, k1, k2])], "imag", design_point=(2.0, 1.0),
+    ...                  window=((-1.0, 4.0), (-1.0, 4.0)))
+    >>> bool(reg.inside), round(float(reg.margin), 2)
+    (True, 1.0)
     """
     design = np.asarray(design_point, float)
     regions = parse_boundary(boundary)

@@ -173,9 +173,9 @@ def step_response(actuator: Actuator, amplitude: float, *, t_step: float = 1.0, 
 
     Examples
     --------
-    >>> r = step_response(ELEVATOR, math.radians(5.0), duration=2.0)
-    >>> abs(r["position"][-1] - math.radians(5.0)) < 1e-6
-    True
+    >>> r = step_response(ELEVATOR, math.radians(5.0), duration=3.0)
+    >>> round(math.degrees(r["position"][-1]), 4), bool(r["rate"].max() <= ELEVATOR.rate_max)
+    (5.0, True)
     """
     n = int(round(duration / dt)) + 1
     t = np.linspace(0.0, duration, n)

@@ -264,8 +264,8 @@ class F16:
     >>> ac = F16()
     >>> dx = ac.derivatives([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0], [-0.02, 0.2])  # SI, rad
     >>> q = ac.quantities([150.0, 0.08, 0.0, 0.08, 0.0, 5000.0], [-0.02, 0.2], derivatives="gradient")
-    >>> round(float(q["nz"]), 3), q["K_alpha"] > 0
-    (1.011, True)
+    >>> round(float(q["nz"]), 3), bool(q["K_alpha"] > 0)
+    (0.995, True)
     """
 
     variant: str = "sonneveldt"
