@@ -29,16 +29,18 @@ def _root() -> None:
 
 
 @app.command()
-def trim(speed: float = typer.Option(150.0, help="true airspeed [m/s]"),
-         altitude: float = typer.Option(5000.0, help="altitude [m]"),
-         gamma: float = typer.Option(0.0, help="flight-path angle [deg]"),
+def trim(speed: Optional[float] = typer.Option(None, help="true airspeed in m/s (default 150, the thesis' A-08)"),
+         altitude: Optional[float] = typer.Option(None, help="altitude in m (default 5000, the thesis' A-08)"),
+         gamma: float = typer.Option(0.0, help="flight-path angle in deg"),
          variant: str = typer.Option("sonneveldt", help="aerodynamic data variant: sonneveldt | russell"),
          as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
     """Trim the aircraft in wings-level flight and print the trim point and its modes."""
-    from ..plant import F16, linearise, longitudinal_modes
+    from ..plant import A08, F16, linearise, longitudinal_modes
     from ..plant import trim as trim_fn
     from ..plant.trim import trim_nz
 
+    speed = A08.speed if speed is None else speed
+    altitude = A08.altitude if altitude is None else altitude
     try:
         aircraft = F16(variant=variant)
         tp = trim_fn(aircraft, speed, altitude, math.radians(gamma))
