@@ -182,8 +182,9 @@ class ModelSetup:
             changes["elevator_acceleration_lift"] = False
         return self.plant, onboard.with_constants(**changes) if changes else onboard
 
-    def describe(self) -> dict[str, Any]:
-        """The required fields and those that differ from their defaults, for reports (unit in the key)."""
+    def describe(self, every_field: bool = False) -> dict[str, Any]:
+        """The required fields and those that differ from their defaults (all with ``every_field``),
+        as plain data for a report table, the unit in the key."""
         out = {}
         for f in fields(self):
             if not f.init or f.name in ("commands", "nu"):
@@ -191,10 +192,13 @@ class ModelSetup:
             value = getattr(self, f.name)
             default = f.default if f.default is not MISSING else (
                 f.default_factory() if f.default_factory is not MISSING else MISSING)
-            if default is not MISSING and value == default:
+            if not every_field and default is not MISSING and value == default:
                 continue
-            out[f.name + _UNITS.get(f.name, "")] = _shown(math.degrees(value) if f.name == "gamma" else value)
+            out[f.name + self._unit(f.name)] = _shown(math.degrees(value) if f.name == "gamma" else value)
         return out
+
+    def _unit(self, name: str) -> str:
+        return _UNITS.get(name, "")
 
 
 _UNITS = {"speed": " [m/s]", "altitude": " [m]", "gamma": " [deg]", "dt": " [s]", "duration": " [s]",
@@ -467,3 +471,8 @@ class ActuatorTest:
         return ACTUATORS[self.actuator]
 
     describe = ModelSetup.describe
+
+    def _unit(self, name: str) -> str:
+        if name in ("amplitude", "initial"):
+            return " [rad]" if self.actuator == "elevator" else " [throttle fraction]"
+        return _UNITS.get(name, "")

@@ -97,24 +97,30 @@ def _reason(exc: Exception) -> str:
 def _setup_view(case: Case) -> dict:
     """The case's run objects as shown in the report: the first run's options that differ from
     their defaults (units in the keys), the commands, and what each further run changes."""
-    views = [_run_view(r.scenario) for r in case.runs]
-    view = dict(views[0])
-    for run, other in zip(case.runs[1:], views[1:]):
-        for key in sorted(set(other) | set(views[0])):
-            if other.get(key) != views[0].get(key):
-                view[f"run {run.name}: {key}"] = other.get(key, "default")
+    view = _run_view(case.runs[0].scenario, every_field=False)
+    first = _run_view(case.runs[0].scenario, every_field=True)
+    for run in case.runs[1:]:
+        other = _run_view(run.scenario, every_field=True)
+        for key in sorted(set(other) | set(first)):
+            if other.get(key) != first.get(key):
+                view[f"run {run.name}: {key}"] = other.get(key, "-")
     if len(case.runs) > 1:
         view["runs"] = ", ".join(r.name for r in case.runs)
     return view
 
 
-def _run_view(scenario) -> dict:
-    view = {k: _short(v) for k, v in scenario.describe().items()}
+def _run_view(scenario, every_field: bool) -> dict:
+    view = {k: _short(v) for k, v in scenario.describe(every_field).items()}
     for lid, cmd in getattr(scenario, "commands", {}).items():
         view[f"commands.{lid}"] = _signal_text(cmd.signal) + ("" if cmd.relative else " (absolute)")
     if isinstance(scenario, InversionScenario):
         view["nu"] = _signal_text(scenario.nu)
     return view
+
+
+def _ordinal(n: int) -> str:
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
 
 
 def _short(v):
@@ -176,7 +182,7 @@ def run_case(case: Case, out_dir: Path) -> dict:
         stride = max(1, math.ceil(r.t.size / MAX_CSV_ROWS))
         r.to_csv(case_dir / fname, stride)
         if stride > 1:
-            record["setup"][f"timeseries {name}"] = f"every {stride}th sample written (of {r.t.size})"
+            record["setup"][f"timeseries {name}"] = f"every {_ordinal(stride)} sample written (of {r.t.size})"
         if i == 0:
             record["timeseries"] = f"cases/{case.id}/{fname}"
     record["figures"] = _figures(case, results, proc, case_dir)

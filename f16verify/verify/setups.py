@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import CaseError, F16VerifyError, UsageError
-from ..fcs.loops import LOOP_IDS, ReferenceModel
+from ..fcs.loops import LOOP_IDS, ReferenceModel, loop
 from ..plant import envelope as E
 from ..plant.aircraft import F16
 from ..sim import signals as S
@@ -60,8 +60,8 @@ class AnalysisSetup:
     procedure: str
     loops: tuple[str, ...] = ()
 
-    def describe(self) -> dict[str, Any]:
-        return {"procedure": self.procedure, **({"loops": list(self.loops)} if self.loops else {})}
+    def describe(self, every_field: bool = False) -> dict[str, Any]:
+        return {"procedure": self.procedure, **({"loops": list(self.loops)} if self.loops or every_field else {})}
 
 
 def build_signal(ctx: Ctx, where: str, table: dict) -> tuple[S.Signal, bool]:
@@ -156,8 +156,8 @@ def _command_envelope(ctx: Ctx, where: str, scenario: Scenario) -> None:
     from ..plant.trim import trim
 
     for lid, cmd in scenario.commands.items():
-        output = {"V1": "V", "alpha1": "alpha", "alpha2": "alpha"}.get(lid)
-        if output is None:
+        output = loop(lid).output
+        if output not in ("alpha", "V"):  # the envelope bounds these outputs directly (spec 2.7.3)
             continue
         lo, hi = cmd.signal.extremes()
         base = 0.0
