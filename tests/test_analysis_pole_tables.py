@@ -25,6 +25,15 @@ def test_printed_precision_rule():
     assert c.agrees  # printed with one decimal (Table 7)
 
 
+def test_spec_tolerance_binds_where_few_digits_are_printed():
+    """0.01 + 0.005 |p| (spec Sec. 10) decides for a value printed with one decimal: the printed
+    precision (0.1) would let -4.36 pass for -4.4, the tolerance (0.032) does not."""
+    units = printed_units([[-4.4, 0.0]])
+    far = compare(np.array([-4.36]), np.array([-4.4]), "poles", units)
+    assert far.pairs[0].within_printed_precision and not far.pairs[0].within_tolerance and not far.agrees
+    assert compare(np.array([-4.38]), np.array([-4.4]), "poles", units).agrees
+
+
 def test_misprint_detection():
     assert "misprint" in misprint(-28.33, -28.2288, 0.01)
     assert "swapped" in misprint(-4.36, -4.63, 0.01)

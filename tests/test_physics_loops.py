@@ -103,6 +103,19 @@ def test_reference_model_is_its_transfer_function(lid, amp, kw):
         assert np.max(np.abs(got - want)) < 1e-5 * abs(amp) * max(1.0, w**k), name
 
 
+def test_reference_models_start_on_the_measured_outputs_and_derivatives():
+    """No initial tracking error in any derivative, also where the on-board model is not at its own
+    trim (smooth plant, multilinear on-board model: alpha' of the model is not zero there)."""
+    plant = F16(surface="smooth")
+    r = simulate(["alpha2", "V1"], duration=0.1, plant=plant, pch=False)
+    tp = trim(plant, 150.0, 5000.0)
+    q0 = F16().quantities(tp.state, tp.controls, 0.0, "gradient")
+    assert abs(q0["alpha_dot"]) > 1e-4
+    assert r["alpha2.rm"][0] == q0["alpha"] and r["alpha2.rm_d1"][0] == q0["alpha_dot"]
+    r3 = simulate(["gamma3", "V1"], duration=0.1, plant=plant, pch=False)
+    assert r3["gamma3.rm_d1"][0] == q0["gamma_dot"] and r3["gamma3.rm_d2"][0] == q0["gamma_ddot"]
+
+
 @pytest.mark.parametrize("lid,out,amp,rd2", [("q1", "q", D(1), "de"), ("theta2", "theta", D(0.5), "de"),
                                              ("theta2", "theta", D(0.5), "e")])
 @pytest.mark.parametrize("pch", [False, True])
