@@ -5,7 +5,7 @@ import importlib
 import pytest
 
 MODULES = ["f16verify.plant.aircraft", "f16verify.plant.trim", "f16verify.plant.actuators",
-           "f16verify.sim.simulator", "f16verify.sim.inversion_test", "f16verify.analysis.api",
+           "f16verify.sim.scenario", "f16verify.sim.simulator", "f16verify.sim.inversion_test", "f16verify.analysis.api",
            "f16verify.analysis.loop_regions", "f16verify.analysis.parameter_space"]
 
 

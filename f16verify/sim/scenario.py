@@ -257,6 +257,19 @@ class Scenario(ModelSetup):
     Derived on construction: ``chain`` (elevator cascade, outermost first), ``velocity`` (V1
     flown), ``external`` (the commanded loops), ``settings`` (:class:`LoopSettings` per loop)
     and ``slot_of`` (loop id -> controller slot).
+
+    Examples
+    --------
+    >>> import math
+    >>> from f16verify.sim import signals
+    >>> sc = Scenario(loops=("gamma1", "V1"), duration=10.0, gamma=math.radians(5.0),
+    ...               commands={"gamma1": Command(signals.step(1.0, math.radians(2.0)))})
+    >>> sc.chain, sc.external, dict(sc.settings["alpha2"].gains)
+    (('gamma1', 'alpha2'), ('gamma1', 'V1'), {'Kp1': 30.0, 'Kp2': 30.0, 'Ki': 20.0})
+    >>> Scenario(loops=("q1",), duration=5.0, dt=-0.02)
+    Traceback (most recent call last):
+    ...
+    f16verify.errors.UsageError: dt must be positive, not -0.02
     """
 
     loops: tuple[str, ...]
