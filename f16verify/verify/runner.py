@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import F16VerifyError
+from ..fcs.loops import loop
 from ..schema import FAIL
 from ..sim import ActuatorTest, InversionScenario, Scenario, fly, fly_actuator, fly_inversion
 from ..sim.result import SimulationResult
@@ -112,9 +113,9 @@ def _setup_view(case: Case) -> dict:
 def _run_view(scenario, every_field: bool) -> dict:
     view = {k: _short(v) for k, v in scenario.describe(every_field).items()}
     for lid, cmd in getattr(scenario, "commands", {}).items():
-        view[f"commands.{lid}"] = _signal_text(cmd.signal) + ("" if cmd.relative else " (absolute)")
+        view[f"commands.{lid}"] = _signal_text(cmd.signal, lid, 0) + ("" if cmd.relative else " (absolute)")
     if isinstance(scenario, InversionScenario):
-        view["nu"] = _signal_text(scenario.nu)
+        view["nu"] = _signal_text(scenario.nu, scenario.loop, loop(scenario.loop).relative_degree)
     return view
 
 
@@ -133,10 +134,28 @@ def _short(v):
     return v
 
 
-def _signal_text(signal) -> str:
-    """``kind(param=value, ...)`` of a signal, SI units / rad."""
-    params = {k: v for k, v in signal.to_dict().items() if k != "kind" and v is not None}
-    return f"{signal.kind}(" + ", ".join(f"{k}={_short(v)}" for k, v in params.items()) + ") [SI]"
+_ANGLES = ("q", "alpha", "theta", "gamma")  # outputs in rad (q in rad/s), shown in degrees
+_OUTPUT_UNITS = {"V": "m/s", "nz": "g"}
+
+
+def _signal_text(signal, loop_id: str, derivative: int) -> str:
+    """``kind(param=value, ...) [unit]`` of a command (``derivative`` 0) or a pseudo-control
+    (the output's ``derivative``-th time derivative), angles in degrees."""
+    output = loop(loop_id).output
+    order = derivative + (1 if output == "q" else 0)  # q is itself a rate
+    scale = math.degrees(1.0) if output in _ANGLES else 1.0
+    unit = ("deg" if output in _ANGLES else _OUTPUT_UNITS[output]) + ("/s" if order == 1 else
+                                                                        f"/s^{order}" if order > 1 else "")
+    params = {}
+    for k, v in signal.to_dict().items():
+        if k == "kind" or v is None:
+            continue
+        if k in ("value", "amplitude", "offset", "initial"):
+            v = v * scale
+        elif k == "values":
+            v = [x * scale for x in v]
+        params[k] = _short(v)
+    return f"{signal.kind}(" + ", ".join(f"{k}={v}" for k, v in params.items()) + f") [{unit}]"
 
 
 def run_case(case: Case, out_dir: Path) -> dict:
