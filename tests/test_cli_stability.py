@@ -102,7 +102,6 @@ def test_gamma3_with_supplied_gains(app):
 
 def test_repeated_call_is_served_from_the_memo(app, tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    from f16verify.analysis import cache
 
     first = run(app, "--loop", "theta1", "--json")
     files = list((tmp_path / "f16verify" / "stability").glob("*.json"))
