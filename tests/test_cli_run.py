@@ -73,6 +73,17 @@ def test_malformed_case_exit_2_one_line_no_traceback(tmp_path):
     assert "bad.toml: title: expected str" in text
 
 
+def test_a_run_of_invalid_case_files_leaves_the_earlier_report(tmp_path):
+    out = tmp_path / "o"
+    assert invoke("run", "PLT-ATM", "--out", str(out))[0] == 0
+    before = (out / "results.json").read_bytes()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('id = "BAD"\ntitle = 3\n')
+    code, text = invoke("run", str(bad), "--out", str(out))
+    assert code == 2 and "bad.toml: title: expected str" in text and "Traceback" not in text
+    assert (out / "results.json").read_bytes() == before and "PLT-ATM" in (out / "index.html").read_text()
+
+
 def test_run_all_keeps_good_results_when_one_case_is_invalid(tmp_path):
     folder = tmp_path / "cases"
     folder.mkdir()

@@ -95,6 +95,10 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
             def progress(rec, done, total):
                 bar.update(task, completed=done, description=f"{rec['id']} {rec['verdict']}")
             records, errors = run_cases(paths, out, jobs, progress)
+    if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
+        for line in errors:
+            typer.echo(f"error: {line}", err=True)
+        raise typer.Exit(2)
     doc = build_document(records, started, time.perf_counter() - t0)
     written = write_report(doc, out, pdf=pdf)
     s = doc["summary"]
