@@ -14,12 +14,11 @@ import numpy as np
 
 from ..fcs.loops import loop
 from ..plant.actuators import ELEVATOR, THROTTLE
+from .units import OUTPUT_DISPLAY, display_unit
 
 STYLE = {"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 8, "axes.grid": True, "grid.alpha": 0.3,
          "lines.linewidth": 1.1, "figure.dpi": 100, "axes.titlesize": 9, "legend.fontsize": 7}
 
-_DEG = {"q": ("deg/s", True), "alpha": ("deg", True), "theta": ("deg", True), "gamma": ("deg", True),
-        "nz": ("g", False), "V": ("m/s", False)}
 
 
 @contextmanager
@@ -49,8 +48,8 @@ def to_svg(fig) -> str:
 
 
 def _scaled(name, values):
-    unit, deg = _DEG.get(name, ("", False))
-    return (np.degrees(values) if deg else values), unit
+    unit, scale = display_unit(name) if name in OUTPUT_DISPLAY else ("", 1.0)
+    return values * scale, unit
 
 
 def simulation_figure(result, title: str) -> str:

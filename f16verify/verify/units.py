@@ -17,6 +17,20 @@ UNITS = {
 }
 
 
+# how a loop output (fcs.loops.LoopSpec.output; SI / rad inside) is shown: unit and factor from SI
+OUTPUT_DISPLAY = {"q": ("deg/s", 180.0 / math.pi), "alpha": ("deg", 180.0 / math.pi),
+                  "theta": ("deg", 180.0 / math.pi), "gamma": ("deg", 180.0 / math.pi), "nz": ("g", 1.0),
+                  "V": ("m/s", 1.0)}
+
+
+def display_unit(output: str, derivative: int = 0) -> tuple[str, float]:
+    """Unit and factor from SI of the ``derivative``-th time derivative of a loop output."""
+    unit, scale = OUTPUT_DISPLAY[output]
+    base, rate, _ = unit.partition("/s")
+    power = (1 if rate else 0) + derivative
+    return base + ("" if power == 0 else "/s" if power == 1 else f"/s^{power}"), scale
+
+
 def factor(unit: str, where: str = "") -> float:
     try:
         return UNITS[unit]
