@@ -12,21 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from f16verify.sim import ActuatorTest, InversionScenario, fly, fly_actuator, fly_inversion
+from f16verify.sim import fly_run
 from f16verify.verify.cases import case_dir, load_case
 from f16verify.verify.checks import judge
 from f16verify.verify.metrics import RunContext, compute
 from f16verify.verify.units import UNITS
 
 PINNED = json.loads((Path(__file__).parent / "data" / "pinned_findings.json").read_text())["cases"]
-
-
-def _fly(scenario):
-    if isinstance(scenario, InversionScenario):
-        return fly_inversion(scenario)
-    if isinstance(scenario, ActuatorTest):
-        return fly_actuator(scenario)
-    return fly(scenario)
 
 
 def _close(a, b):
@@ -42,7 +34,7 @@ def _close(a, b):
 @pytest.mark.parametrize("case_id", sorted(PINNED))
 def test_documented_figures(case_id):
     case = load_case(case_dir() / f"{case_id}.toml")
-    ctx = RunContext({run.name: _fly(run.scenario) for run in case.runs})
+    ctx = RunContext({run.name: fly_run(run.scenario) for run in case.runs})
     pinned = {(p["requirement"], p["name"]): p for p in PINNED[case_id]}
     assert len(pinned) == len(case.checks)
     for spec in case.checks:

@@ -36,7 +36,7 @@ def test_frozen_picklable_and_equal_after_a_round_trip():
     with pytest.raises((TypeError, AttributeError)):
         sc.gains["alpha2"]["Kp1"] = 1.0
     back = pickle.loads(pickle.dumps(sc))
-    assert back == sc and back.slots() == sc.slots() and back.settings == sc.settings
+    assert back == sc and back.slots == sc.slots and back.settings == sc.settings
 
 
 def test_simulate_builds_the_same_scenario_that_fly_flies():

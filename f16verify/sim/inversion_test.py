@@ -45,7 +45,7 @@ from ..plant.aircraft import F16
 from ..plant.trim import A08, trim
 from .rk4 import STAGE_C, combine, stage_state
 from .result import COMPLETED, STOPPED, SimulationResult
-from .scenario import RATE_MODES, InversionScenario
+from .scenario import RATE_MODES, InversionScenario, check_options
 from .signals import Signal
 
 RATE_IMPLICIT, RATE_NONE, RATE_DIFFERENCE = (RATE_MODES[m] for m in ("implicit", "none", "difference"))
@@ -249,14 +249,7 @@ def inversion_test(loop_id: str, nu: Signal, **options: Any) -> SimulationResult
     >>> float(abs(r["error"]).max()) < 1e-12
     True
     """
-    from dataclasses import fields
-
-    valid = {f.name for f in fields(InversionScenario) if f.init} - {"loop", "nu"}
-    unknown = sorted(set(options) - valid)
-    if unknown:
-        from ..errors import UsageError
-
-        raise UsageError(f"unknown inversion-test option(s) {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
+    check_options(InversionScenario, options, ("loop", "nu"), "inversion-test")
     return fly_inversion(InversionScenario(loop=loop_id, nu=nu, **options))
 
 

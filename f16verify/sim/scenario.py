@@ -255,8 +255,9 @@ class Scenario(ModelSetup):
         A precomputed trim of ``plant`` at the condition (skips the trim).
 
     Derived on construction: ``chain`` (elevator cascade, outermost first), ``velocity`` (V1
-    flown), ``external`` (the commanded loops), ``settings`` (:class:`LoopSettings` per loop)
-    and ``slot_of`` (loop id -> controller slot).
+    flown), ``external`` (the commanded loops), ``settings`` (:class:`LoopSettings` per loop),
+    ``slot_of`` (loop id -> controller slot) and ``slots`` (the controller's
+    :class:`~f16verify.fcs.controller.LoopSlot` records).
 
     Examples
     --------
@@ -290,6 +291,7 @@ class Scenario(ModelSetup):
     external: tuple[str, ...] = field(init=False, repr=False, compare=False)
     settings: Mapping[str, LoopSettings] = field(init=False, repr=False, compare=False)
     slot_of: Mapping[str, int] = field(init=False, repr=False, compare=False)
+    slots: tuple[LoopSlot, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         super().__post_init__()
@@ -361,16 +363,13 @@ class Scenario(ModelSetup):
                                  "give gains and reference_models for it")
             settings[lid] = LoopSettings(Frozen(g), rm, pch if isinstance(pch, bool) else pch.get(lid, True))
         set_(self, "settings", Frozen(settings))
-        self.slots()  # validates gains against the relative degrees and the RM orders
-
-    def slots(self) -> tuple[LoopSlot, ...]:
-        """The controller slots (:class:`~f16verify.fcs.controller.LoopSlot`) of the flown loops."""
-        out = [EMPTY_SLOT] * N_SLOTS
-        for lid, s in self.slot_of.items():
-            st = self.settings[lid]
-            commanded_by = EXTERNAL if lid in self.external else s - 1  # the slot above commands it
-            out[s] = loop_slot(lid, st.gains, st.reference_model, st.pch, commanded_by, self.rd2_integrator_on)
-        return tuple(out)
+        # the controller slots; building them validates the gains against the relative degrees
+        slots = [EMPTY_SLOT] * N_SLOTS
+        for lid, s in slot_of.items():
+            st = settings[lid]
+            commanded_by = EXTERNAL if lid in external else s - 1  # the slot above commands it
+            slots[s] = loop_slot(lid, st.gains, st.reference_model, st.pch, commanded_by, self.rd2_integrator_on)
+        set_(self, "slots", tuple(slots))
 
     @property
     def step(self) -> float:
@@ -381,6 +380,14 @@ class Scenario(ModelSetup):
     def n_steps(self) -> int:
         """Integration steps of the run."""
         return int(round(self.duration / self.step))
+
+
+def check_options(cls: type, options: Mapping[str, Any], given: Sequence[str], what: str) -> None:
+    """Raise :class:`UsageError` for an option that is no field of run object ``cls`` (beside ``given``)."""
+    valid = {f.name for f in fields(cls) if f.init} - set(given)
+    unknown = sorted(set(options) - valid)
+    if unknown:
+        raise UsageError(f"unknown {what} option(s) {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
 
 
 def _known_keys(option: str, values: Mapping, flown: Sequence[str]) -> None:

@@ -7,7 +7,6 @@ an outer loop is added automatically (theta1 -> q1, gamma1 -> alpha2, ...; Sec. 
 """
 from __future__ import annotations
 
-from dataclasses import fields
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -24,7 +23,7 @@ from ..plant import envelope as E
 from ..plant.trim import trim
 from . import kernel as K
 from .result import COMPLETED, STOPPED, SimulationResult
-from .scenario import Command, Scenario
+from .scenario import Command, Scenario, check_options
 from .signals import Constant, Signal
 
 
@@ -50,7 +49,7 @@ def fly(scenario: Scenario) -> SimulationResult:
     plant, onboard = scenario.models()
     tp = scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
     mode = A.DERIVATIVE_MODES[scenario.derivative_mode]
-    model = K.ClosedLoop(scenario.slots(), LawOptions(INVERSION_METHODS[scenario.inversion],
+    model = K.ClosedLoop(scenario.slots, LawOptions(INVERSION_METHODS[scenario.inversion],
                                                       scenario.nz1_thesis_denominator),
                          scenario.elevator.params, scenario.throttle.params, plant.params, plant.tables,
                          plant.surface_mode, onboard.params, onboard.tables, mode, plant.engine,
@@ -143,10 +142,7 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal | Command
 def build_scenario(loops: Sequence[str] | str, commands: Mapping[str, Signal | Command] | None = None, *,
                    commands_relative: bool | Mapping[str, bool] = True, **options: Any) -> Scenario:
     """The :class:`~f16verify.sim.scenario.Scenario` that :func:`simulate` flies."""
-    valid = {f.name for f in fields(Scenario) if f.init} - {"loops", "commands"}
-    unknown = sorted(set(options) - valid)
-    if unknown:
-        raise UsageError(f"unknown simulation option(s) {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
+    check_options(Scenario, options, ("loops", "commands"), "simulation")
     cmds = {}
     for lid, cmd in (commands or {}).items():
         if isinstance(cmd, Command):

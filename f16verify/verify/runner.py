@@ -17,26 +17,15 @@ import numpy as np
 from ..errors import F16VerifyError
 from ..fcs.loops import loop
 from ..schema import FAIL
-from ..sim import ActuatorTest, InversionScenario, Scenario, fly, fly_actuator, fly_inversion
+from ..sim import InversionScenario, fly_run
 from ..sim.result import SimulationResult
 from .aggregate import case_verdict, status_fails
 from .cases import Case, CheckSpec
 from .checks import Check, judge
 from .metrics import RunContext, compute, is_procedure_value
 from .procedures import PROCEDURES, ProcedureResult
-from .units import UNITS
+from .units import UNITS, display_unit
 from .values import measured
-
-
-def _run(scenario) -> SimulationResult:
-    """Fly one run object of a case (the simulator, the inversion harness or an actuator step)."""
-    if isinstance(scenario, Scenario):
-        return fly(scenario)
-    if isinstance(scenario, InversionScenario):
-        return fly_inversion(scenario)
-    if isinstance(scenario, ActuatorTest):
-        return fly_actuator(scenario)
-    raise TypeError(f"not a run object: {type(scenario).__name__}")
 
 
 MAX_CSV_ROWS = 5001  # longer runs (the 1e-3 and 1e-4 s inversion tests) are written decimated
@@ -134,18 +123,10 @@ def _short(v):
     return v
 
 
-_ANGLES = ("q", "alpha", "theta", "gamma")  # outputs in rad (q in rad/s), shown in degrees
-_OUTPUT_UNITS = {"V": "m/s", "nz": "g"}
-
-
 def _signal_text(signal, loop_id: str, derivative: int) -> str:
     """``kind(param=value, ...) [unit]`` of a command (``derivative`` 0) or a pseudo-control
-    (the output's ``derivative``-th time derivative), angles in degrees."""
-    output = loop(loop_id).output
-    order = derivative + (1 if output == "q" else 0)  # q is itself a rate
-    scale = math.degrees(1.0) if output in _ANGLES else 1.0
-    unit = ("deg" if output in _ANGLES else _OUTPUT_UNITS[output]) + ("/s" if order == 1 else
-                                                                        f"/s^{order}" if order > 1 else "")
+    (the output's ``derivative``-th time derivative), in the output's display unit."""
+    unit, scale = display_unit(loop(loop_id).output, derivative)
     params = {}
     for k, v in signal.to_dict().items():
         if k == "kind" or v is None:
@@ -174,7 +155,7 @@ def run_case(case: Case, out_dir: Path) -> dict:
             proc = PROCEDURES[case.runs[0].scenario.procedure](case)  # validated when the case was loaded
         else:
             for run in case.runs:
-                results[run.name] = _run(run.scenario)
+                results[run.name] = fly_run(run.scenario)
     except Exception as exc:  # noqa: BLE001 - the case is recorded as failed, the other cases go on
         record["status"], record["reason"] = "error", _reason(exc)
     ctx = RunContext(results, proc.values)
