@@ -17,6 +17,8 @@ SCHEMA = "f16verify-results/1"
 #: the comparison holds / does not hold / fails for a documented thesis inconsistency / no claim
 PASS, FAIL, DEVIATION, INFO = "PASS", "FAIL", "DEVIATION", "INFO"
 VERDICTS = (PASS, FAIL, DEVIATION, INFO)
+#: the verdicts from the worst to the least (a case or requirement takes the worst of its checks)
+WORST_FIRST = (FAIL, DEVIATION, PASS, INFO)
 #: the verdict of a requirement that no check names
 NOT_TESTED = "NOT TESTED"
 #: how the runs of a case ended
@@ -31,6 +33,26 @@ CASE_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "status": str
              "findings": list}
 #: the keys of a check record a reader relies on, with their types
 CHECK_KEYS = {"requirement": str, "name": str, "verdict": str, "comparator": str, "unit": str}
+
+
+def status_fails(status: str, n_checks: int) -> bool:
+    """A case record's ``run_failed``: does the run status alone fail the case?
+
+    Parameters
+    ----------
+    status
+        How the case's runs ended, one of :data:`CASE_STATUSES`.
+    n_checks
+        The number of checks the case recorded.
+
+    Returns
+    -------
+    bool
+        True for an ``error``, and for a ``stopped`` case with no check (nothing was verified).
+    """
+    if status not in CASE_STATUSES:
+        raise ValueError(f"unknown case status {status!r}; expected one of {CASE_STATUSES}")
+    return status == "error" or (status == "stopped" and n_checks == 0)
 
 
 def to_json_value(x: Any) -> Any:
@@ -81,10 +103,12 @@ def validate(doc: Mapping[str, Any]) -> None:
     Raises
     ------
     ValueError
-        Naming the first problem: another schema, a missing top-level key, a case or check
-        record without a key of :data:`CASE_KEYS` / :data:`CHECK_KEYS` or with a value of
-        another type.
+        Naming the first problem: not an object, another schema, a missing top-level key, a
+        case or check record without a key of :data:`CASE_KEYS` / :data:`CHECK_KEYS`, with a
+        value of another type or with an unknown verdict or status.
     """
+    if not isinstance(doc, Mapping):
+        raise ValueError(f"a results document is a JSON object, not {type(doc).__name__}")
     if doc.get("schema") != SCHEMA:
         raise ValueError(f"unsupported results schema {doc.get('schema')!r}; expected {SCHEMA!r}")
     missing = [k for k in REQUIRED_KEYS if k not in doc]
@@ -95,8 +119,12 @@ def validate(doc: Mapping[str, Any]) -> None:
     for i, case in enumerate(doc["cases"]):
         where = f"cases[{i}]" + (f" ({case.get('id')})" if isinstance(case, Mapping) and "id" in case else "")
         _validate_record(case, CASE_KEYS, where)
+        if case["verdict"] not in VERDICTS or case["status"] not in CASE_STATUSES:
+            raise ValueError(f"{where}: unknown verdict {case['verdict']!r} or status {case['status']!r}")
         for j, check in enumerate(case["checks"]):
             _validate_record(check, CHECK_KEYS, f"{where}.checks[{j}]")
+            if check["verdict"] not in VERDICTS:
+                raise ValueError(f"{where}.checks[{j}]: unknown verdict {check['verdict']!r}")
 
 
 def _validate_record(record: Any, keys: Mapping[str, type], where: str) -> None:

@@ -98,6 +98,15 @@ def test_run_all_keeps_good_results_when_one_case_is_invalid(tmp_path):
     assert "BROKEN" in (tmp_path / "o" / "index.html").read_text()
 
 
+def test_report_on_json_that_is_no_results_document(tmp_path):
+    for text, words in (("[]", "a results document is a JSON object, not list"),
+                        ('{"schema": "f16verify-results/1"}', "results document lacks")):
+        p = tmp_path / "r.json"
+        p.write_text(text)
+        code, out = invoke("report", str(p))
+        assert code == 2 and words in out and "internal error" not in out and "Traceback" not in out
+
+
 def test_unknown_case_id(tmp_path):
     code, text = invoke("run", "NO-SUCH-CASE", "--out", str(tmp_path))
     assert code == 2 and "unknown case 'NO-SUCH-CASE'" in text

@@ -141,7 +141,8 @@ def test_error_case_without_checks_has_failing_testcase(report):
 
 
 def test_junit_takes_the_status_rule_from_the_document(report):
-    """The "case status" testcase follows the record's run_failed (absent in older documents: none)."""
+    """The "case status" testcase follows the record's run_failed; an older document without the key
+    gets it from the schema's rule (an error, or a stop with no check)."""
     from f16verify.report.junit import junit_xml
 
     doc, _, _ = report
@@ -156,8 +157,10 @@ def test_junit_takes_the_status_rule_from_the_document(report):
 
     assert status_testcases(doc) == ["S5-1"]
     completed["run_failed"] = True
-    del error_case["run_failed"]
+    error_case["run_failed"] = False
     assert status_testcases(doc) == ["TAB-3"]
+    del error_case["run_failed"], completed["run_failed"]
+    assert status_testcases(doc) == ["S5-1"]
 
 
 def test_fail_is_marked_everywhere(report):

@@ -17,14 +17,14 @@ import jinja2
 from markupsafe import Markup
 
 from .. import registers
-from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, validate
+from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, validate
 from . import fmt
 from .svg import FigureError, load_svg
 
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
 # the order verdicts are listed in, worst first
-VERDICT_ORDER = (FAIL, DEVIATION, PASS, INFO, NOT_TESTED)
+VERDICT_ORDER = WORST_FIRST + (NOT_TESTED,)
 # label shown next to the colour, so that a verdict never depends on colour alone
 VERDICT_SYMBOL = {PASS: "✓", FAIL: "✗", DEVIATION: "▲", INFO: "●", NOT_TESTED: "○"}
 _REGISTER_ID = re.compile(r"\b([AIR]-\d{2})\b")

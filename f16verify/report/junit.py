@@ -16,7 +16,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..schema import FAIL
+from ..schema import FAIL, status_fails
 from . import fmt
 
 # characters XML 1.0 cannot carry, even escaped
@@ -70,7 +70,8 @@ def _testcases(case: Mapping[str, Any]) -> list[dict[str, Any]]:
         out.append({"name": f"{c['requirement']} {c['name']}", "verdict": c["verdict"],
                     "failure": failure_message(c) if c["verdict"] == FAIL else None, "body": body})
     status = case.get("status", "completed")
-    if case.get("run_failed", False):  # absent in documents written before the key existed
+    # a document written before the key existed: the schema's rule that defines it
+    if case.get("run_failed", status_fails(status, len(case.get("checks", [])))):
         reason = case.get("reason") or "no reason given"
         out.append({"name": "case status", "verdict": FAIL, "failure": f"case {status}: {reason}",
                     "body": f"status: {status}\nreason: {reason}", "type": status})

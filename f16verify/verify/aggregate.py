@@ -20,10 +20,10 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from ..schema import CASE_STATUSES, DEVIATION, FAIL, INFO, NOT_TESTED, PASS, VERDICTS
+from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, VERDICTS, WORST_FIRST, status_fails  # noqa: F401
 
 # higher = worse; used for "worst over" reductions
-SEVERITY = {INFO: 0, PASS: 1, DEVIATION: 2, FAIL: 3}
+SEVERITY = {v: len(WORST_FIRST) - i for i, v in enumerate(WORST_FIRST)}
 
 
 def _as_dict(check: Any) -> Mapping[str, Any]:
@@ -47,26 +47,6 @@ def worst(verdicts: Iterable[str]) -> str | None:
         if best is None or SEVERITY[v] > SEVERITY[best]:
             best = v
     return best
-
-
-def status_fails(status: str, n_checks: int) -> bool:
-    """Does the run status alone fail the case?
-
-    Parameters
-    ----------
-    status
-        How the case's runs ended, one of :data:`~f16verify.schema.CASE_STATUSES`.
-    n_checks
-        The number of checks the case recorded.
-
-    Returns
-    -------
-    bool
-        True for an ``error``, and for a ``stopped`` case with no check (nothing was verified).
-    """
-    if status not in CASE_STATUSES:
-        raise ValueError(f"unknown case status {status!r}; expected one of {CASE_STATUSES}")
-    return status == "error" or (status == "stopped" and n_checks == 0)
 
 
 def case_verdict(checks: Sequence[Any], status: str = "completed") -> str:
