@@ -40,7 +40,6 @@ def test_requirement_verdicts_as_the_spec_expects(stability_checks):
     tab11, stab02 = stability_checks["REQ-TAB-11"], stability_checks["REQ-STAB-02"]
     assert "I-06: Table 11" in tab11.explanation and "Kp = 3" in tab11.explanation
     assert "I-03: Table 9" in stab02.explanation and "I-04: Table 10" in stab02.explanation
-    assert all(c.passed for c in stability_checks.values())
 
 
 def test_a_computed_threshold_is_recorded_resolved(stability_checks):
@@ -51,9 +50,16 @@ def test_a_computed_threshold_is_recorded_resolved(stability_checks):
 
 def test_a_deviation_must_be_explained(monkeypatch):
     """Without the attribution of the q1 zeros to I-01, Table 3's disagreement is a FAIL naming it."""
-    unexplained = {k: v for k, v in SV.EXPECTED_DEVIATIONS.items() if k[0] != "q1"}
-    monkeypatch.setattr(SV, "EXPECTED_DEVIATIONS", unexplained)
-    (check,) = checks_of("TAB-03")
+    from f16verify.analysis import api, inconsistencies
+
+    unexplained = {k: v for k, v in inconsistencies.EXPECTED_DEVIATIONS.items() if k[0] != "q1"}
+    monkeypatch.setattr(inconsistencies, "EXPECTED_DEVIATIONS", unexplained)
+    api.loop_analysis.cache_clear()  # the pole tables label their rows with the attribution
+    try:
+        (check,) = checks_of("TAB-03")
+        assert "documented as" not in api.loop_analysis("q1")["situations"][0]["note"]
+    finally:
+        api.loop_analysis.cache_clear()
     assert check.verdict == FAIL
     assert "not explained by a documented inconsistency: q1 no_pch/as_published zeros" in check.explanation
 
@@ -65,7 +71,7 @@ def test_a_deviation_must_be_expected_by_the_case_file(tmp_path):
     edited.write_text(text.replace('expected_deviation = "I-01"', 'expected_deviation = "I-02"'))
     ctx = RunContext({}, SV.stability_values())
     (check,) = [evaluate_check(s, ctx) for s in load_case(edited).checks]
-    assert check.verdict == FAIL and "I-01: the printed zeros" in check.explanation
+    assert check.verdict == FAIL and "I-01: Tables 3 and 5, zeros (no PCH): printed −39.06" in check.explanation
     assert "not expected by the case file" in check.explanation
 
 
@@ -112,7 +118,8 @@ def test_lazy_values_compute_each_value_once_and_only_when_asked():
 
 
 def test_a_case_computes_only_the_values_its_checks_use(monkeypatch):
-    """The pole-table cases never map a region (only PSA's values need one)."""
+    """The values of the pole-table checks need no region map (only PSA's do); the procedure's figures
+    map one per loop on their own, outside the values."""
     def no_region(*_args, **_kwargs):
         raise AssertionError("a region was mapped")
 
@@ -165,3 +172,21 @@ def test_procedure_values_need_an_analysis_case():
     raw.update(kind="actuator", setup={"amplitude": 1.0, "duration": 1.0})
     with pytest.raises(CaseError, match="procedure values exist in analysis cases only"):
         case_from_dict(raw)
+
+
+@pytest.mark.parametrize("value", [None, float("nan"), float("inf")])
+def test_a_missing_value_is_never_a_documented_deviation(value):
+    """A run that measured nothing (no step found: NaN; never reached the level: inf) is a FAIL even
+    where the case expects a deviation."""
+    check = judge("REQ-ACT-07", "time to 50 % throttle", value, "in", [5.0, 7.0], expected_deviation="I-12")
+    assert check.verdict == FAIL and "no finite value" in check.explanation
+    assert judge("REQ-ACT-07", "same, finite", 1.3, "in", [5.0, 7.0], expected_deviation="I-12").verdict == DEVIATION
+
+
+def test_an_info_check_does_not_resolve_a_procedure_threshold():
+    from f16verify.verify.cases import CheckSpec
+
+    spec = CheckSpec("REQ-STAB-04", "reported", "procedure:a", None, "info", "procedure:not_there", "", None, None, "",
+                     {})
+    check = evaluate_check(spec, RunContext({}, {"a": 1.5}))
+    assert check.verdict == INFO and check.value == 1.5

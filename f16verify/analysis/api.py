@@ -11,7 +11,8 @@ Returned dict (stable; extra keys may be added, none removed)::
                      "published": {"zeros": [...], "poles": [...]} | None,
                      "agrees": bool|None, "agreement": {"zeros": bool, "poles": bool}|None,
                      "max_abs_error": float|None, "hurwitz": bool,
-                     "causes": [str, ...], "expected_deviation": str|None, "note": str}],
+                     "causes": [str, ...], "expected_deviation": str|None, "note": str,
+                     "inconsistency": {"zeros": "I-xx"|None, "poles": "I-xx"|None}|None}],
      "region": {"boundary", "params", "design_point", "inside", "margin", "rrb", "crb", "irb", ...}}
 
 ``agrees``/``max_abs_error`` are None where nothing is published (gamma3, nz2 with their designed
@@ -33,7 +34,7 @@ from ..errors import UsageError
 from ..fcs.loops import loop as _loop
 from ..plant.actuators import Actuator
 from .causes import gain_fit, pair_causes
-from .inconsistencies import expected
+from .inconsistencies import explaining, statement
 from .linear_models import RD2_INTEGRATOR, zeros_poles
 from .pole_tables import as_pairs, compare, fmt_list, published_entry
 from .variants import Variant, loop_variants
@@ -59,7 +60,7 @@ def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
            "rd2_integrator_on": v.model.rd2_integrator_on if v.model.relative_degree == 2 else None,
            "zeros": as_pairs(zeros), "poles": as_pairs(poles), "published": None, "agrees": None,
            "agreement": None, "max_abs_error": None, "hurwitz": bool(np.all(poles.real < 0)), "causes": [],
-           "expected_deviation": None}
+           "expected_deviation": None, "inconsistency": None}
     notes = []
     pub, remark = published_entry(loop_id, v.situation) if compare_with_table else (None, "")
     if pub is not None:
@@ -69,6 +70,9 @@ def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
         row["agrees"] = cz.agrees and cp.agrees
         row["agreement"] = {"zeros": cz.agrees, "poles": cp.agrees}
         row["max_abs_error"] = round(max(cz.max_abs_error, cp.max_abs_error), 6)
+        # the documented inconsistency explaining each list that disagrees (None: agrees or unexplained)
+        row["inconsistency"] = {c.kind: None if c.agrees else explaining(loop_id, v.situation, v.variant, c.kind)
+                                for c in (cz, cp)}
         if row["agrees"]:
             notes.append(f"agrees with Table {table} (max |error| {row['max_abs_error']:.3f})")
         for cmp in (cz, cp):
@@ -84,13 +88,13 @@ def situation_row(loop_id: str, v: Variant, compare_with_table: bool) -> dict:
                     if fit is not None:
                         causes.append(fit.text(v.model.gain_dict))
                 row["causes"] += causes
-            label = expected(loop_id, v.situation, v.variant, cmp.kind)
-            if label:
-                row["expected_deviation"] = label
+        ids = sorted({i for i in row["inconsistency"].values() if i})
+        if ids:
+            row["expected_deviation"] = "; ".join(statement(i) for i in ids)
         if not row["agrees"]:
             notes.append(f"differs from Table {table}: " + "; ".join(row["causes"]))
-            if row["expected_deviation"]:
-                notes.append(f"documented as {row['expected_deviation'].split(':')[0]}")
+            if ids:
+                notes.append(f"documented as {', '.join(ids)}")
         if remark:
             notes.append(remark)
     elif compare_with_table is False and table is not None:

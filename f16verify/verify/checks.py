@@ -89,7 +89,8 @@ def judge(requirement: str, name: str, value: Any, comparator: str, threshold: A
         The documented thesis inconsistency the case file expects (``I-xx``, with or without
         its text).  Without ``disagreements``, a failed comparison then becomes ``DEVIATION``
         with this text appended to the explanation.  A comparison that holds stays ``PASS``
-        (and says that a deviation was expected).
+        (and says that a deviation was expected); a failed one whose value is missing or not
+        finite (None, NaN, inf) is always ``FAIL``.
     explanation
         Why the value is what it is.
     details
@@ -105,6 +106,10 @@ def judge(requirement: str, name: str, value: Any, comparator: str, threshold: A
         return Check(requirement, name, value, comparator, threshold, unit, reference, INFO, explanation,
                      details or {})
     ok = compare(value, comparator, threshold)
+    missing = value is None or (isinstance(value, float) and not math.isfinite(value))
+    if not ok and missing:  # nothing was measured: no documented inconsistency can explain that
+        return Check(requirement, name, value, comparator, threshold, unit, reference, FAIL,
+                     _then(explanation, f"no finite value was computed ({value!r})"), details or {})
     if ok:
         verdict = PASS
         if expected_deviation:

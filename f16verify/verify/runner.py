@@ -68,7 +68,7 @@ def evaluate_check(spec: CheckSpec, ctx: RunContext) -> Check:
 
 def _threshold(spec: CheckSpec, ctx: RunContext) -> Any:
     """The check's threshold in its unit: as written, or the procedure value it names (``procedure:KEY``)."""
-    if is_procedure_value(spec.threshold):
+    if is_procedure_value(spec.threshold) and spec.comparator != "info":
         return _display(measured(compute(ctx, spec.threshold, None, {})).value, spec.unit)
     return spec.threshold
 
@@ -189,7 +189,7 @@ def run_case(case: Case, out_dir: Path) -> dict:
     record["tables"] = proc.tables + _run_tables(case, results)
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
     record["run_failed"] = status_fails(record["status"], len(record["checks"]))
-    record["verdict"] = case_verdict(record["checks"], record["status"])
+    record["verdict"] = FAIL if record["run_failed"] else case_verdict(record["checks"])
     return record
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..analysis.api import loop_analysis, loop_region_map
 from ..analysis.gamma_regions import crb_residuals
-from ..analysis.inconsistencies import EXPECTED_DEVIATIONS, EXPECTED_UNSTABLE, statement
+from ..analysis.inconsistencies import EXPECTED_UNSTABLE, statement
 from ..analysis.linear_models import zeros_poles
 from ..analysis.loop_regions import crb_quadratic
 from ..analysis.pole_tables import as_complex, compare, fmt_list
@@ -154,15 +154,15 @@ def table_disagreements(loop_id: str) -> Measured:
     rows = [r for r in loop_analysis(loop_id)["situations"]
             if r["variant"] == "as_published" or (r["name"] == "next_inner_rm" and r["inner_rm"] is not None
                                                   and r["variant"] == "corrected")]
-    found, causes = [], []
+    attributed, causes = {}, []  # (loop, situation, variant, kind) -> the analysis' inconsistency id or None
     for r in rows:
         if r["published"] is None or r["agrees"]:
             continue
         for kind in ("zeros", "poles"):
             if not r["agreement"][kind]:
-                found.append((loop_id, r["name"], r["variant"], kind))
+                attributed.setdefault((loop_id, r["name"], r["variant"], kind), r["inconsistency"][kind])
         causes.append(f"{r['name']}/{r['variant']} ({r['inner_rm'] or r['structure']}): " + "; ".join(r["causes"]))
-    found = sorted(set(found))
+    found = sorted(attributed)
     agreeing = [f"{r['name']}/{r['variant']}" for r in rows if r["agrees"]]
     return Measured(len(found),
                     explanation=f"agree: {', '.join(agreeing) or 'none'}" + (f"; differ: {' | '.join(causes)}."
@@ -170,7 +170,7 @@ def table_disagreements(loop_id: str) -> Measured:
                     details={"rows": [{k: r[k] for k in ("name", "variant", "structure", "inner_rm", "agrees",
                                                          "max_abs_error", "note")} for r in rows],
                              "disagreements": [list(d) for d in found]},
-                    disagreements=tuple(_disagreement("{} {}/{} {}".format(*d), EXPECTED_DEVIATIONS.get(d))
+                    disagreements=tuple(_disagreement("{} {}/{} {}".format(*d), attributed[d])
                                         for d in found))
 
 
