@@ -18,11 +18,11 @@ ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 # the top-level modules below every sub-package: they import nothing of the package but errors
 BOTTOM = ("errors", "schema", "registers", "_jit")
 # sub-package -> the parts of the package it must not import
-FORBIDDEN = {
-    "plant": {"fcs", "sim", "analysis", "verify", "report", "cli"},
-    "fcs": {"sim", "analysis", "verify", "report", "cli"},
-    "sim": {"analysis", "verify", "report", "cli"},
-    "analysis": {"verify", "report", "cli"},
+FORBIDDEN = {  # below verify nothing knows verdicts (schema); the numerical core reads no registers either
+    "plant": {"fcs", "sim", "analysis", "verify", "report", "cli", "schema", "registers"},
+    "fcs": {"sim", "analysis", "verify", "report", "cli", "schema", "registers"},
+    "sim": {"analysis", "verify", "report", "cli", "schema", "registers"},
+    "analysis": {"verify", "report", "cli", "schema"},
     "verify": {"report", "cli"},
 }
 # what the report may import: only the schema of the results document, the registers and itself
