@@ -12,7 +12,7 @@ from .actuator_test import fly_actuator
 from .inversion_test import fly_inversion
 from .result import SimulationResult
 from .scenario import ActuatorTest, Command, InversionScenario, Scenario
-from .run import fly_run
+from .runs import fly_run
 from .simulator import build_scenario, fly, simulate
 
 __all__ = ["signals", "SimulationResult", "Scenario", "InversionScenario", "ActuatorTest", "Command", "fly",
