@@ -7,7 +7,7 @@ an outer loop is added automatically (theta1 -> q1, gamma1 -> alpha2, ...; Sec. 
 """
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -20,11 +20,49 @@ from ..fcs.onboard import measured_outputs
 from ..plant import aerodynamics as A
 from ..plant import aircraft as AC
 from ..plant import envelope as E
-from ..plant.trim import trim
+from ..plant.trim import TrimPoint, trim
 from . import kernel as K
 from .result import COMPLETED, STOPPED, SimulationResult
 from .scenario import Command, Scenario, check_options
 from .signals import Constant, Signal
+
+
+class Prepared(NamedTuple):
+    """What a scenario flies from: the kernel record, the initial state and the trim."""
+
+    model: K.ClosedLoop  # everything constant during the run
+    x0: np.ndarray  # initial full state (K.STATE_NAMES): trim, actuators at trim, RMs on the outputs
+    trim: TrimPoint
+    trim_values: dict  # loop id -> trim value of its output (SI, rad)
+
+
+def prepare(scenario: Scenario) -> Prepared:
+    """The :class:`~f16verify.sim.kernel.ClosedLoop` record and the trimmed initial state of ``scenario``.
+
+    Shared by :func:`fly` and the linearisation (:mod:`f16verify.sim.linearise`), so that both
+    start from the same model.  Raises ``TrimError`` when the condition does not trim.
+    """
+    plant, onboard = scenario.models()
+    tp = scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
+    mode = A.DERIVATIVE_MODES[scenario.derivative_mode]
+    model = K.ClosedLoop(scenario.slots, LawOptions(INVERSION_METHODS[scenario.inversion],
+                                                      scenario.nz1_thesis_denominator),
+                         scenario.elevator.params, scenario.throttle.params, plant.params, plant.tables,
+                         plant.surface_mode, onboard.params, onboard.tables, mode, plant.engine,
+                         float(tp.elevator), float(tp.throttle))
+    x0 = np.zeros(K.N_X)
+    x0[:AC.N_STATE] = tp.state
+    x0[K.I_ETA], x0[K.I_DTH] = tp.elevator, tp.throttle
+    q0 = onboard.quantities(tp.state, tp.controls, 0.0, scenario.derivative_mode)
+    y = np.zeros(3)
+    trim_values = {}
+    for lid, s in scenario.slot_of.items():
+        spec = loop(lid)
+        measured_outputs(spec.output_code, q0, y)
+        first = K.I_CTRL + s * N_CTRL_PER_SLOT + RM_STATES
+        x0[first: first + spec.relative_degree] = y[:spec.relative_degree]
+        trim_values[lid] = float(y[0])
+    return Prepared(model, x0, tp, trim_values)
 
 
 def fly(scenario: Scenario) -> SimulationResult:
@@ -46,28 +84,8 @@ def fly(scenario: Scenario) -> SimulationResult:
         values of the commanded outputs.
     """
     ensure_kernels()
-    plant, onboard = scenario.models()
-    tp = scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
-    mode = A.DERIVATIVE_MODES[scenario.derivative_mode]
-    model = K.ClosedLoop(scenario.slots, LawOptions(INVERSION_METHODS[scenario.inversion],
-                                                      scenario.nz1_thesis_denominator),
-                         scenario.elevator.params, scenario.throttle.params, plant.params, plant.tables,
-                         plant.surface_mode, onboard.params, onboard.tables, mode, plant.engine,
-                         float(tp.elevator), float(tp.throttle))
-
-    # --- initial state: trim, actuators at trim, RMs on the measured outputs -------------
-    x0 = np.zeros(K.N_X)
-    x0[:AC.N_STATE] = tp.state
-    x0[K.I_ETA], x0[K.I_DTH] = tp.elevator, tp.throttle
-    q0 = onboard.quantities(tp.state, tp.controls, 0.0, scenario.derivative_mode)
-    y = np.zeros(3)
-    trim_values = {}
-    for lid, s in scenario.slot_of.items():
-        spec = loop(lid)
-        measured_outputs(spec.output_code, q0, y)
-        first = K.I_CTRL + s * N_CTRL_PER_SLOT + RM_STATES
-        x0[first: first + spec.relative_degree] = y[:spec.relative_degree]
-        trim_values[lid] = float(y[0])
+    prepared = prepare(scenario)
+    model, x0, tp, trim_values = prepared.model, prepared.x0, prepared.trim, prepared.trim_values
 
     # --- commands on the stage grid -----------------------------------------------------
     h = scenario.step

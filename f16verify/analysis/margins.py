@@ -1,0 +1,159 @@
+"""Stability margins of a SISO loop transfer function L (negative-feedback convention, 1 + L = 0).
+
+* classical gain and phase margins at every phase / gain crossover, found on a dense
+  logarithmic frequency grid and refined by bisection on the exact frequency response;
+* the time-delay margin min(PM_i / w_i) over the gain crossovers (the pure delay that brings
+  the phase margin at that crossover to zero);
+* the balanced disk margin (skew 0) with its disk-based gain and phase margins, from
+  ``control.disk_margins``.
+
+The frequency band is 0.01-1000 rad/s (:data:`OMEGA`).  Below 0.01 rad/s (periods over ten
+minutes) live only the neutral attitude and altitude modes and the height mode, which an outer
+loop or the pilot closes: broken at the elevator command, a rate loop with the incremental
+(allocation) inversion and PCH has L(0) = -1 exactly (at any steady state q = 0, so the inversion
+commands the elevator the aircraft already has; the neutral attitude mode), which would make
+every disk margin zero at DC.  :attr:`Margins.dc_gain` records L at the lowest frequency.
+
+A margin certifies robustness only when the nominal closed loop is stable: :class:`Margins` says
+so (``closed_loop_stable``, judged with the neutral tolerance of the real-loop analysis) and the
+numbers then describe the crossovers only.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+OMEGA = np.logspace(-2, 3, 1000)  # rad/s: the band of the margins (see the module docstring)
+NEUTRAL = 1e-5  # 1/s: closed-loop eigenvalues with |lambda| below this are neutral, not unstable
+
+
+@dataclass(frozen=True)
+class Crossover:
+    kind: str  # "gain" (|L| = 1) or "phase" (L real and negative)
+    omega: float  # rad/s
+    margin: float  # phase margin [deg] at a gain crossover; gain margin [dB] at a phase crossover
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Margins of one loop-breaking point (``channel``), SI units, phases in degrees."""
+
+    channel: str
+    gain_margin_db: float  # smallest |gain margin| over the phase crossovers (inf: none)
+    gain_margin_omega: float | None
+    phase_margin_deg: float  # smallest phase margin over the gain crossovers (inf: none)
+    phase_margin_omega: float | None
+    delay_margin_s: float  # min PM_i / w_i over the gain crossovers with PM_i > 0 (inf: none)
+    disk_margin: float  # balanced disk margin alpha (skew 0)
+    disk_gain_margin_db: float
+    disk_phase_margin_deg: float
+    closed_loop_stable: bool
+    open_loop_unstable_poles: int
+    dc_gain: float = math.nan  # Re L(j w) at the lowest frequency of the band
+    disk_margin_omega: float | None = None  # where the disk margin is attained [rad/s]
+    crossovers: tuple[Crossover, ...] = field(default=())
+
+    def as_dict(self) -> dict:
+        def num(v):
+            return None if v is None else (v if math.isfinite(v) else ("inf" if v > 0 else "-inf"))
+        return {"channel": self.channel, "gain_margin_db": num(self.gain_margin_db),
+                "gain_margin_rad_s": num(self.gain_margin_omega), "phase_margin_deg": num(self.phase_margin_deg),
+                "phase_margin_rad_s": num(self.phase_margin_omega), "delay_margin_s": num(self.delay_margin_s),
+                "disk_margin": num(self.disk_margin), "disk_gain_margin_db": num(self.disk_gain_margin_db),
+                "disk_phase_margin_deg": num(self.disk_phase_margin_deg),
+                "closed_loop_stable": self.closed_loop_stable,
+                "open_loop_unstable_poles": self.open_loop_unstable_poles, "dc_gain": num(self.dc_gain),
+                "disk_margin_rad_s": num(self.disk_margin_omega),
+                "crossovers": [{"kind": c.kind, "omega_rad_s": c.omega, "margin": c.margin} for c in self.crossovers]}
+
+
+def frequency_response(A, B, C, D, omega: np.ndarray) -> np.ndarray:
+    """L(j w) of a SISO state-space model at each frequency (batched solves)."""
+    A, B, C = np.asarray(A, float), np.asarray(B, float), np.asarray(C, float)
+    d = float(np.asarray(D, float).ravel()[0]) if np.size(D) else 0.0
+    n = A.shape[0]
+    if n == 0:
+        return np.full(np.shape(omega), d, complex)
+    w = np.atleast_1d(np.asarray(omega, float))
+    M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
+    x = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (w.size, n, 1)))
+    return (C[None] @ x)[:, 0, 0] + d
+
+
+def _bisect(fun, lo: float, hi: float, iters: int = 60) -> float:
+    flo = fun(lo)
+    for _ in range(iters):
+        mid = math.sqrt(lo * hi)
+        fm = fun(mid)
+        if (fm > 0) == (flo > 0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+    return math.sqrt(lo * hi)
+
+
+def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
+    """Classical, delay and disk margins of the SISO loop ``L`` (python-control ``StateSpace``).
+
+    Parameters
+    ----------
+    L : control.StateSpace
+        Loop transfer function, negative-feedback convention (closed loop: 1 + L = 0).
+    channel : str
+        Name of the loop-breaking point (for the record).
+    omega : ndarray
+        Frequency grid [rad/s] for the crossover search and the disk margin.
+
+    Returns
+    -------
+    Margins
+
+    Examples
+    --------
+    >>> import control
+    >>> m = loop_margins(control.ss(control.tf([2.0], [1.0, 3.0, 3.0, 1.0])))  # 2 / (s + 1)^3
+    >>> round(m.gain_margin_db, 2), round(m.phase_margin_deg, 2), round(m.delay_margin_s, 3)
+    (12.04, 67.6, 1.539)
+    """
+    import control
+
+    A, B, C, D = (np.asarray(M, float) for M in (L.A, L.B, L.C, L.D))
+    resp = frequency_response(A, B, C, D, omega)
+
+    def mag(w):
+        return abs(frequency_response(A, B, C, D, [w])[0]) - 1.0
+
+    def imag(w):
+        return frequency_response(A, B, C, D, [w])[0].imag
+
+    crossings = []
+    m = np.abs(resp) - 1.0
+    for i in np.nonzero(np.sign(m[:-1]) != np.sign(m[1:]))[0]:
+        w = _bisect(mag, omega[i], omega[i + 1])
+        pm = 180.0 + math.degrees(np.angle(frequency_response(A, B, C, D, [w])[0]))
+        pm = (pm + 180.0) % 360.0 - 180.0
+        crossings.append(Crossover("gain", w, pm))
+    im = resp.imag
+    for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
+        w = _bisect(imag, omega[i], omega[i + 1])
+        val = frequency_response(A, B, C, D, [w])[0]
+        if val.real < 0.0:
+            crossings.append(Crossover("phase", w, -20.0 * math.log10(abs(val.real))))
+    gains = [c for c in crossings if c.kind == "gain"]
+    phases = [c for c in crossings if c.kind == "phase"]
+    pm = min(gains, key=lambda c: abs(c.margin), default=None)
+    gm = min(phases, key=lambda c: abs(c.margin), default=None)
+    delays = [math.radians(c.margin) / c.omega for c in gains if c.margin > 0.0]
+    open_unstable = int(np.sum(np.linalg.eigvals(A).real > NEUTRAL)) if A.size else 0
+    closed = A - B @ C / (1.0 + float(D.ravel()[0])) if A.size else A
+    lam = np.linalg.eigvals(closed) if A.size else np.zeros(0)
+    stable = not bool(np.any((lam.real > NEUTRAL) & (np.abs(lam) > NEUTRAL)))
+    dm, dgm, dpm = control.disk_margins(L, omega, skew=0.0)
+    alpha = 2.0 * np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)  # the same, per frequency
+    return Margins(channel, gm.margin if gm else math.inf, gm.omega if gm else None,
+                   pm.margin if pm else math.inf, pm.omega if pm else None,
+                   min(delays) if delays else math.inf, float(dm), float(dgm), float(dpm), stable, open_unstable,
+                   float(resp[0].real), float(omega[int(np.argmin(alpha))]),
+                   tuple(sorted(crossings, key=lambda c: c.omega)))

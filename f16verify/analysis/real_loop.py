@@ -1,0 +1,337 @@
+"""The real closed loop, linearised: what flies, not the ideal inversion (beyond the thesis, EXT-06).
+
+The thesis analyses each loop under ideal inversion (plant, inversion and on-board model
+cancel, §4.2; :mod:`.linear_models`).  Here the Jacobian of the *complete* closed loop the
+simulator integrates -- plant, both actuators, reference models, error controllers, PCH, the
+inversion with its on-board model (derivative mode, lift damping, direct-lift terms, plant
+and on-board surfaces) -- is taken from the compiled derivative itself
+(:mod:`f16verify.sim.linearise`), so analysis and simulation cannot drift apart.
+
+States that feed nothing back are left out: x_e (range), the empty controller slots and
+the integrator of e of the RD-2 form with the integrator on e' (its gain is zero).  What
+remains is classified mode by mode:
+
+* ``neutral``: |lambda| <= :data:`NEUTRAL` (1e-5 1/s, a time constant beyond a day): below the
+  resolution of the finite-difference Jacobian, reported but neither stable nor unstable;
+* ``unstable``: Re lambda > NEUTRAL; ``stable`` otherwise.
+
+A slow altitude (height) mode -- density changes with h feed the forces -- is a genuine mode
+of the real loop; its participation names it.  ``stable`` of the loop means: no unstable mode.
+Each mode lists the states it lives in by participation factor |v_k w_k| (right and left
+eigenvectors, normalised to sum 1 per mode).
+
+Side by side: the ideal-inversion model of each flown loop (:func:`.linear_models.build_model`
+in the situation the scenario flies: PCH, or the inner loop's reference model in series for a
+cascaded loop) with the *same* actuator, gains and reference model; its poles are paired with
+the nearest real-loop poles (one-to-one, smallest total distance).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from ..fcs.loops import loop as registry_loop
+from ..sim import kernel as K
+from ..sim.linearise import INPUT_NAMES, OUTPUT_NAMES, LoopJacobians, feedback_states, jacobians
+from ..sim.scenario import Scenario
+from .linear_models import InnerReferenceModel, build_model, closed_loop
+from .margins import NEUTRAL, Margins, loop_margins
+from .minimal import minimal_realisation
+
+PARTICIPATION_SHOWN = 0.1  # states with at least this share are named for a mode
+_SLOT_STATES = ("rm", "rm_d1", "rm_d2", "int_e", "int_e_d1", "int_e_d2")
+
+
+def state_names(scenario: Scenario) -> list[str]:
+    """Names of the full kernel state with the controller states named by their loop."""
+    names = list(K.STATE_NAMES[:K.I_CTRL])
+    loop_of = {s: lid for lid, s in scenario.slot_of.items()}
+    for s in range(len(scenario.slots)):
+        for n in _SLOT_STATES:
+            names.append(f"{loop_of.get(s, f'slot{s}')}_{n}")
+    return names
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One eigenvalue of the real loop with where it lives."""
+
+    eigenvalue: complex
+    kind: str  # "stable" | "unstable" | "neutral"
+    wn: float  # rad/s
+    zeta: float  # damping ratio (1 for a stable real pole, -1 for an unstable one)
+    participation: tuple[tuple[str, float], ...]  # (state, share) with share >= PARTICIPATION_SHOWN
+
+    @property
+    def time_to_double(self) -> float:
+        """ln 2 / Re lambda [s] of an unstable mode (inf otherwise)."""
+        return math.log(2.0) / self.eigenvalue.real if self.kind == "unstable" else math.inf
+
+    @property
+    def lives_in(self) -> str:
+        return ", ".join(f"{n} {100 * p:.0f} %" for n, p in self.participation)
+
+    def as_dict(self) -> dict:
+        return {"eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag], "kind": self.kind, "wn_rad_s": self.wn,
+                "zeta": self.zeta, "participation": [[n, round(p, 4)] for n, p in self.participation],
+                "time_to_double_s": self.time_to_double if self.kind == "unstable" else None}
+
+
+@dataclass(frozen=True)
+class IdealComparison:
+    """The ideal-inversion model of one flown loop and its poles paired with the real loop's."""
+
+    loop: str
+    situation: str
+    poles: np.ndarray
+    paired: np.ndarray  # the real-loop pole paired with each ideal pole
+    distance: np.ndarray  # |ideal - real| per pair [1/s]
+    margins: Margins  # at the actuator input of the ideal model
+
+    def as_dict(self) -> dict:
+        return {"loop": self.loop, "situation": self.situation,
+                "pairs": [{"ideal": [p.real, p.imag], "real": [q.real, q.imag], "distance": float(d)}
+                          for p, q, d in zip(self.poles, self.paired, self.distance)],
+                "margins": self.margins.as_dict()}
+
+
+@dataclass
+class RealLoop:
+    """The linearised real closed loop of a scenario at its trim (see the module docstring)."""
+
+    scenario: Scenario
+    jac: LoopJacobians
+    kept: list[int]  # indices into the full state
+    states: list[str]
+    A: np.ndarray  # closed-loop state matrix on the kept states
+    B: np.ndarray  # external commands of the commanded loops
+    inputs: list[str]
+    modes: list[Mode]
+    margins: dict[str, Margins] = field(default_factory=dict)
+    ideal: list[IdealComparison] = field(default_factory=list)
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return np.array([m.eigenvalue for m in self.modes])
+
+    @property
+    def stable(self) -> bool:
+        return not any(m.kind == "unstable" for m in self.modes)
+
+    @property
+    def least_stable(self) -> Mode:
+        """The non-neutral mode with the largest real part."""
+        cands = [m for m in self.modes if m.kind != "neutral"] or self.modes
+        return max(cands, key=lambda m: m.eigenvalue.real)
+
+    @property
+    def least_damping(self) -> float:
+        """Smallest damping ratio of the non-neutral modes (negative when a mode is unstable)."""
+        return min((m.zeta for m in self.modes if m.kind != "neutral"), default=math.nan)
+
+    def state_space(self):
+        """The closed loop as a python-control ``StateSpace``: inputs the external commands
+        (``<loop>_cmd``), outputs the kept states and eta_cmd, dth_cmd, gamma, nz; named states."""
+        import control
+
+        j, kept = self.jac, self.kept
+        m = np.linalg.solve(np.eye(2) - j.D_u[:2], np.eye(2))
+        cols = [self.scenario.slot_of[lid] for lid in self.scenario.external]
+        c_out = (j.C + j.D_u @ m @ j.C[:2])[:, kept]
+        d_out = (j.D_r + j.D_u @ m @ j.D_r[:2])[:, cols]
+        C = np.vstack([np.eye(len(kept)), c_out])
+        D = np.vstack([np.zeros((len(kept), len(cols))), d_out])
+        return control.ss(self.A, self.B, C, D, states=self.states, inputs=self.inputs,
+                          outputs=self.states + list(OUTPUT_NAMES), name="real_loop")
+
+    def broken_at(self, channel: str):
+        """Loop transfer L(s) at actuator command ``channel`` ("elevator"/"throttle"), the other
+        actuator loop closed; negative-feedback convention (L = -(u -> controller command))."""
+        import control
+
+        i = {"elevator": 0, "throttle": 1}[channel]
+        j, kept = self.jac, self.kept
+        A, Bu, C, Du = j.A[np.ix_(kept, kept)], j.B_u[kept], j.C[:2][:, kept], j.D_u[:2]
+        o = 1 - i  # close the other channel: u_o = C_o x + Du_oi u_i + Du_oo u_o
+        g = 1.0 / (1.0 - Du[o, o])
+        a = A + np.outer(Bu[:, o], C[o]) * g
+        b = Bu[:, i] + Bu[:, o] * Du[o, i] * g
+        c = C[i] + Du[i, o] * g * C[o]
+        d = Du[i, i] + Du[i, o] * g * Du[o, i]
+        return control.ss(a, -b[:, None], c[None, :], [[-d]], states=self.states, inputs=[INPUT_NAMES[i]],
+                          outputs=[("eta_cmd", "dth_cmd")[i]])
+
+    def as_dict(self) -> dict:
+        tp = self.jac.trim
+        ls = self.least_stable
+        return {
+            "loops": list(self.scenario.slot_of), "speed": tp.speed, "altitude": tp.altitude,
+            "gamma_deg": math.degrees(tp.gamma), "trim": {"alpha_deg": math.degrees(tp.alpha),
+                                                           "elevator_deg": math.degrees(tp.elevator),
+                                                           "throttle": tp.throttle},
+            "equilibrium_residual": self.jac.residual, "states": self.states, "stable": self.stable,
+            "eigenvalues": [[m.eigenvalue.real, m.eigenvalue.imag] for m in self.modes],
+            "least_damping": self.least_damping,
+            "least_stable": ls.as_dict() | {"lives_in": ls.lives_in},
+            "modes": [m.as_dict() for m in self.modes],
+            "margins": {k: v.as_dict() for k, v in self.margins.items()},
+            "ideal": [c.as_dict() for c in self.ideal],
+        }
+
+
+def _closed(j: LoopJacobians) -> tuple[np.ndarray, np.ndarray]:
+    m = np.linalg.solve(np.eye(2) - j.D_u[:2], np.eye(2))
+    return j.A + j.B_u @ m @ j.C[:2], j.B_r + j.B_u @ m @ j.D_r[:2]
+
+
+def modes_of(a: np.ndarray, names: Sequence[str]) -> list[Mode]:
+    """Eigenvalues of ``a`` (one per complex pair, upper half-plane), classified, with participation."""
+    lam, v = np.linalg.eig(a)
+    w = np.linalg.inv(v)  # rows: left eigenvectors normalised to w v = I
+    out = []
+    for i in np.argsort(-lam.real, kind="stable"):
+        z = complex(lam[i])
+        if z.imag < -1e-9 * max(1.0, abs(z)):
+            continue  # the conjugate of a listed pair
+        p = np.abs(v[:, i] * w[i, :])
+        p = p / p.sum() if p.sum() > 0 else p
+        order = np.argsort(-p)
+        part = tuple((names[k], float(p[k])) for k in order if p[k] >= PARTICIPATION_SHOWN)
+        wn = abs(z)
+        zeta = -z.real / wn if wn > 0 else 1.0
+        kind = "neutral" if wn <= NEUTRAL else ("unstable" if z.real > NEUTRAL else "stable")
+        z = complex(z.real, 0.0) if abs(z.imag) <= 1e-9 * max(1.0, wn) else z
+        out.append(Mode(z, kind, wn, zeta, part))
+    return out
+
+
+def ideal_model(scenario: Scenario, lid: str):
+    """The ideal-inversion :class:`.linear_models.LinearModel` of flown loop ``lid`` in the situation it flies."""
+    spec = registry_loop(lid)
+    st = scenario.settings[lid]
+    act = scenario.throttle if spec.actuator == "engine" else scenario.elevator
+    inner = None
+    if st.pch:
+        situation = "pch"
+    elif spec.inner is not None:
+        situation = "next_inner_rm"
+        inner = InnerReferenceModel(spec.inner, scenario.settings[spec.inner].reference_model.coefficients, True)
+    else:
+        situation = "no_pch"
+    return build_model(lid, situation, gains=dict(st.gains), rm_coefficients=st.reference_model.coefficients,
+                       actuator=act, inner=inner, rd2_integrator_on=scenario.rd2_integrator_on)
+
+
+def ideal_poles(model) -> np.ndarray:
+    """Poles of the minimal realisation of the ideal loop (inputs y_cmd, delta; outputs y, e)."""
+    sys = closed_loop(model)
+    a, _, _, _ = minimal_realisation(sys.A, sys.B, sys.C, sys.D)
+    return np.linalg.eigvals(a) if a.size else np.zeros(0, complex)
+
+
+def ideal_loop_transfer(model):
+    """L(s) of the ideal model broken at the actuator input (nu -> actuator), negative feedback."""
+    import control
+
+    from .linear_models import (_siso_block, error_controller_block, error_controller_gains,
+                                integrator_chain_block, reference_model_block)
+
+    r = model.relative_degree
+    kp, ki = error_controller_gains(r, model.gain_dict, model.rd2_integrator_on)
+    blocks = [reference_model_block(model.rm_coefficients, model.pch), error_controller_block(kp, ki),
+              _siso_block(model.actuator.transfer_function(), "u_act", "nu_hat", "actuator"),
+              integrator_chain_block(r)]
+    sums = [control.summing_junction([f"y_rm[{i}]", f"-y[{i}]"], f"e[{i}]", name=f"error{i}") for i in range(r)]
+    sums.append(control.summing_junction(["nu_rm", "nu_c"], "nu", name="pseudo_control"))
+    achieved = "nu_hat"
+    if model.inner is not None:
+        blocks.append(_siso_block(model.inner.transfer_function(), "nu_hat", "inner_out", "inner_rm"))
+        achieved = "inner_out"
+    sums.append(control.summing_junction([achieved], "w", name="model_error"))
+    if model.pch:
+        sums.append(control.summing_junction(["nu", "-nu_hat"], "nu_h", name="hedge"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g = control.interconnect(blocks + sums,
+                                 inputs=["u_act"], outputs=["nu"])
+    a, b, c, d = minimal_realisation(g.A, g.B, g.C, g.D)
+    return control.ss(a, -b, c, -d) if a.size else control.ss([], [], [], -d)
+
+
+def pair_poles(ideal: np.ndarray, real: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each ideal pole's real-loop partner (one-to-one, smallest total distance) and the distances."""
+    from scipy.optimize import linear_sum_assignment
+
+    if ideal.size == 0:
+        return np.zeros(0, complex), np.zeros(0)
+    cost = np.abs(ideal[:, None] - real[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    paired = np.full(ideal.size, np.nan + 0j)
+    paired[rows] = real[cols]
+    return paired, np.abs(ideal - paired)
+
+
+def analyse_real_loop(scenario: Scenario, *, margins: bool = True, ideal: bool = True,
+                      jac: LoopJacobians | None = None) -> RealLoop:
+    """Linearise and analyse the real closed loop of ``scenario`` at its trim.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Loops, options and flight condition (commands and duration are not used).
+    margins : bool
+        Loop-at-a-time margins at the elevator command (and the throttle command with V1).
+    ideal : bool
+        The ideal-inversion model of every flown loop, its poles paired with the real ones and
+        its margins at the actuator input.
+    jac : LoopJacobians, optional
+        Precomputed Jacobians (:func:`f16verify.sim.linearise.jacobians`).
+
+    Returns
+    -------
+    RealLoop
+
+    Raises
+    ------
+    TrimError, EnvelopeError
+        No trim at the condition, or a condition outside the envelope.
+
+    Examples
+    --------
+    >>> from f16verify.sim import Scenario
+    >>> rl = analyse_real_loop(Scenario(loops=("alpha2", "V1"), duration=1.0), margins=False, ideal=False)
+    >>> rl.stable, rl.least_stable.kind, rl.least_stable.participation[0][0]  # the slow height mode
+    (False, 'unstable', 'h')
+    """
+    j = jac if jac is not None else jacobians(scenario)
+    a_full, b_full = _closed(j)
+    kept = feedback_states(a_full)
+    names_full = state_names(scenario)
+    names = [names_full[i] for i in kept]
+    cols = [scenario.slot_of[lid] for lid in scenario.external]
+    a = a_full[np.ix_(kept, kept)]
+    b = b_full[np.ix_(kept, cols)]
+    out = RealLoop(scenario, j, kept, names, a, b, [f"{lid}_cmd" for lid in scenario.external], modes_of(a, names))
+    if margins:
+        channels = (["elevator"] if scenario.chain else []) + (["throttle"] if scenario.velocity else [])
+        for ch in channels:
+            out.margins[ch] = loop_margins(out.broken_at(ch), ch)
+    if ideal:
+        real = np.array([ev for m in out.modes for ev in ((m.eigenvalue,) if m.eigenvalue.imag == 0
+                                                          else (m.eigenvalue, m.eigenvalue.conjugate()))])
+        for lid in scenario.slot_of:
+            model = ideal_model(scenario, lid)
+            p = ideal_poles(model)
+            p = p[np.argsort(-p.real)]
+            paired, dist = pair_poles(p, real)
+            out.ideal.append(IdealComparison(lid, "pch" if model.pch else ("next_inner_rm" if model.inner else "no_pch"),
+                                             p, paired, dist, loop_margins(ideal_loop_transfer(model), f"{lid} (ideal)")))
+    return out
+
+
+__all__ = ["RealLoop", "Mode", "IdealComparison", "analyse_real_loop", "state_names", "feedback_states", "modes_of",
+           "ideal_model", "ideal_poles", "ideal_loop_transfer", "pair_poles", "NEUTRAL"]

@@ -1,0 +1,270 @@
+"""Jacobians of the real closed loop, from the compiled derivative the simulator integrates.
+
+The simulator's :func:`~f16verify.sim.kernel.closed_loop_derivative` is evaluated with the loop
+*broken at the actuator commands*: the elevator and throttle actuators (and the elevator
+acceleration the laws feed forward) receive external commands ``u = (u_eta, u_dth)``, while
+the controller's own commands ``eta_cmd, dth_cmd`` become outputs.  One compiled call gives,
+by central differences,
+
+    x' = A x + B_r r + B_u u,        [eta_cmd, dth_cmd, gamma, nz] = C x + D_r r + D_u u,
+
+with ``r`` the external commands of the three controller slots.  Closing the loop (u equal
+to the controller's commands) solves the one algebraic loop of the laws exactly, the
+elevator acceleration eta'' = K0 (eta_cmd - eta) - K1 eta' that the gamma3/nz2 laws and
+their nu_hat read ((3.69); the simulator resolves it with the command of the previous RK4
+stage instead, an O(dt) lag).  The loop-at-a-time transfer functions at the actuators come
+from the same matrices (:mod:`f16verify.analysis.real_loop`).
+
+Why central differences, not the complex step: the aerodynamic tables are multilinear (the
+cell search is not analytic in the perturbed variable) and the kernels are compiled for
+float64.  Inside a table cell the tables are linear in each variable, so the truncation error
+comes only from the smooth nonlinearities (trigonometry, density, 1/V, products), O(h^2) with
+h = ``REL_STEP`` max(|x|, scale); rounding contributes about eps |f| / h ~ 1e-10 |f|.  The
+step is halved in the tests to show the Jacobian settled.  A perturbation that leaves the
+envelope (altitude 0 m at sea level) uses the one-sided difference on the side that stays in.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .._jit import ensure_kernels, njit
+from ..fcs.controller import N_SLOTS, SLOT_LOG_DTYPE
+from ..plant import aircraft as AC
+from ..plant import envelope as E
+from ..plant.actuators import actuator_derivative
+from . import kernel as K
+from .scenario import Scenario
+from .simulator import prepare
+
+REL_STEP = 1e-6  # relative central-difference step (notes/libraries.md; checked against a halved step)
+OUTPUT_NAMES = ("eta_cmd", "dth_cmd", "gamma", "nz")  # the outputs besides the states
+N_OUT = len(OUTPUT_NAMES)
+INPUT_NAMES = ("u_eta", "u_dth")  # the actuator commands of the broken loop
+# size of each state below which the step is not scaled down (SI, rad): V, alpha, q, theta, x_e, h,
+# actuators, then the controller states (their outputs' units)
+_SCALE_PLANT = np.array([10.0, 0.1, 0.1, 0.1, 100.0, 100.0, 0.1, 0.1, 0.1, 0.1])
+
+
+@njit
+def broken_loop_derivative(xs, r, u, m, qv_ob, qv_pl, y, slog, dx, out):
+    """dX/dt with the actuators driven by ``u`` instead of the controller; ``out`` <- OUTPUT_NAMES.
+
+    Returns the envelope status (:mod:`f16verify.plant.envelope`).
+    """
+    st, _, eta_cmd, dth_cmd, _ = K.closed_loop_derivative(xs, r, m, u[0], qv_ob, qv_pl, y, slog, dx)
+    if st != E.OK:
+        return st
+    eta = min(max(xs[K.I_ETA], m.elevator.u_min), m.elevator.u_max)
+    dth = min(max(xs[K.I_DTH], m.throttle.u_min), m.throttle.u_max)
+    dx[K.I_ETA], dx[K.I_ETA_RATE] = actuator_derivative(eta, xs[K.I_ETA_RATE], u[0], m.elevator)
+    dx[K.I_DTH], dx[K.I_DTH_RATE] = actuator_derivative(dth, xs[K.I_DTH_RATE], u[1], m.throttle)
+    out[0], out[1] = eta_cmd, dth_cmd
+    out[2], out[3] = qv_pl.gamma, qv_pl.nz
+    return E.OK
+
+
+@njit
+def _evaluate(z, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, f):
+    """f <- [dx, out] at the stacked point z = [x, r, u]; returns the status."""
+    st = broken_loop_derivative(z[:nx], z[nx:nx + nr], z[nx + nr:], m, qv_ob, qv_pl, y, slog, dx, out)
+    f[:nx] = dx
+    f[nx:] = out
+    return st
+
+
+@njit
+def loop_jacobian(z0, steps, nx, nr, m, jac, f0):
+    """Central-difference Jacobian of [dx, out] with respect to z = [x, r, u] at ``z0``.
+
+    ``steps[j]`` is the step of variable j; a side that leaves the envelope is replaced by a
+    one-sided difference.  Writes ``jac`` (rows: dx then outputs) and ``f0``; returns
+    (status, index of the variable whose both sides failed or -1).
+    """
+    qv_ob, qv_pl = np.zeros(1, AC.QUANTITY_DTYPE)[0], np.zeros(1, AC.QUANTITY_DTYPE)[0]
+    y = np.zeros(3)
+    slog = np.zeros(N_SLOTS, SLOT_LOG_DTYPE)
+    dx = np.zeros(nx)
+    out = np.zeros(N_OUT)
+    st = _evaluate(z0, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, f0)
+    if st != E.OK:
+        return st, -1
+    fp = np.empty(f0.shape[0])
+    fm = np.empty(f0.shape[0])
+    z = z0.copy()
+    for j in range(z0.shape[0]):
+        h = steps[j]
+        z[j] = z0[j] + h
+        sp = _evaluate(z, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, fp)
+        z[j] = z0[j] - h
+        sm = _evaluate(z, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, fm)
+        z[j] = z0[j]
+        if sp == E.OK and sm == E.OK:
+            for i in range(f0.shape[0]):
+                jac[i, j] = (fp[i] - fm[i]) / (2.0 * h)
+        elif sp == E.OK:
+            for i in range(f0.shape[0]):
+                jac[i, j] = (fp[i] - f0[i]) / h
+        elif sm == E.OK:
+            for i in range(f0.shape[0]):
+                jac[i, j] = (f0[i] - fm[i]) / h
+        else:
+            return sp, j
+    return E.OK, -1
+
+
+class LoopJacobians(NamedTuple):
+    """The broken-loop matrices at one operating point (full state :data:`~f16verify.sim.kernel.STATE_NAMES`).
+
+    ``A`` (nx, nx), ``B_r`` (nx, N_SLOTS) external commands, ``B_u`` (nx, 2) actuator commands;
+    ``C`` (4, nx), ``D_r``, ``D_u``: the outputs :data:`OUTPUT_NAMES`.  ``x0`` is the operating
+    point, ``residual`` the largest |x'| of the states that feed back (h excluded; in a climb
+    h' = V sin(gamma) != 0) with the loop closed -- 0 at an exact equilibrium -- and ``trim``
+    the plant's trim.
+    """
+
+    A: np.ndarray
+    B_r: np.ndarray
+    B_u: np.ndarray
+    C: np.ndarray
+    D_r: np.ndarray
+    D_u: np.ndarray
+    x0: np.ndarray
+    r0: np.ndarray
+    u0: np.ndarray
+    residual: float
+    trim: object
+    trim_values: dict
+
+
+def feedback_states(a: np.ndarray) -> list[int]:
+    """The states that influence the derivative of another kept state (iterated to a fixed point).
+
+    The others feed nothing back: x_e, the states of empty controller slots, the integral of e
+    of the RD-2 form with its integrator on e' (zero gain).  They are left out of the analysis.
+    """
+    kept = list(range(a.shape[0]))
+    while True:
+        sub = a[np.ix_(kept, kept)]
+        off = np.abs(sub) * (1.0 - np.eye(len(kept)))
+        keep = [kept[i] for i in range(len(kept)) if np.any(off[:, i] != 0.0)]
+        if keep == kept:
+            return kept
+        kept = keep
+
+
+def steps_for(x: np.ndarray, r: np.ndarray, u: np.ndarray, rel: float = REL_STEP) -> np.ndarray:
+    """The central-difference step of each variable of z = [x, r, u]: rel * max(|z|, scale)."""
+    z = np.concatenate([x, r, u])
+    scale = np.full(z.size, 0.1)
+    scale[:_SCALE_PLANT.size] = _SCALE_PLANT
+    return rel * np.maximum(np.abs(z), scale)
+
+
+def _jacobian(model, x, r, u, rel):
+    nx, nr = x.size, r.size
+    z0 = np.concatenate([x, r, u])
+    jac = np.zeros((nx + N_OUT, z0.size))
+    f0 = np.zeros(nx + N_OUT)
+    st, j = loop_jacobian(z0, steps_for(x, r, u, rel), nx, nr, model, jac, f0)
+    if st != E.OK:
+        where = f" (perturbing {_variable_name(j, nx)})" if j >= 0 else ""
+        raise E.status_error(st, float("nan")) if st != E.NOT_FINITE else FloatingPointError(
+            "the closed-loop derivative is not finite at the operating point" + where)
+    return jac, f0
+
+
+def _variable_name(j: int, nx: int) -> str:
+    if j < nx:
+        return K.STATE_NAMES[j]
+    if j < nx + N_SLOTS:
+        return f"command of slot {j - nx}"
+    return INPUT_NAMES[j - nx - N_SLOTS]
+
+
+def jacobians(scenario: Scenario, *, rel_step: float = REL_STEP, equilibrium: bool = True,
+              tol: float = 1e-10, max_iter: int = 20) -> LoopJacobians:
+    """The broken-loop Jacobians of ``scenario`` at its trimmed closed-loop equilibrium.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The closed loop (loops, options, flight condition); its commands and duration are not
+        used: the external commands hold the trim values of the commanded outputs.
+    rel_step : float
+        Relative central-difference step.
+    equilibrium : bool
+        Refine the simulator's initial state (trim, actuators at trim, reference models on the
+        outputs) by damped Gauss-Newton steps on the actuator and controller states, the plant
+        held at its trim, when it is not an equilibrium (an on-board model that differs from
+        the plant leaves the integrators a non-zero value).
+    tol, max_iter : float, int
+        Convergence of that refinement: largest |x'| of the refined states [SI].
+
+    Returns
+    -------
+    LoopJacobians
+        At the operating point reached; ``residual`` says how close to an equilibrium it is.
+
+    Raises
+    ------
+    TrimError, EnvelopeError
+        The condition does not trim, or lies outside the envelope.
+    """
+    ensure_kernels()
+    prep = prepare(scenario)
+    x = prep.x0.copy()
+    r = np.zeros(N_SLOTS)
+    for lid, s in scenario.slot_of.items():
+        if lid in scenario.external:
+            r[s] = prep.trim_values[lid]
+    u = np.array([prep.trim.elevator, prep.trim.throttle])
+    nx = x.size
+    jac, f0 = _jacobian(prep.model, x, r, u, rel_step)
+
+    def closed(jac_, f0_, u_):
+        a, bu, c, du = jac_[:nx, :nx], jac_[:nx, nx + N_SLOTS:], jac_[nx:nx + 2, :nx], jac_[nx:nx + 2, nx + N_SLOTS:]
+        gap = f0_[nx:nx + 2] - u_  # controller command minus the actuator command
+        m = np.linalg.solve(np.eye(2) - du, np.eye(2))
+        return a + bu @ m @ c, f0_[:nx] + bu @ m @ gap, m @ gap, m @ c
+
+    # the plant stays at its trim; the actuators and the controller states are solved for. States that
+    # feed nothing back (x_e, empty slots, an integrator with zero gain) may ramp: neither unknowns nor
+    # equations.  Where the on-board model differs from the plant and no integrator can absorb the
+    # difference (RD-2/RD-3 integrators on e' and e''), no equilibrium exists at the trim: the
+    # residual (plant derivatives included) says how far the linearisation point is from one.
+    free = [i for i in feedback_states(closed(jac, f0, u)[0]) if i >= AC.N_STATE]
+
+    def size(xdot_, fix_):  # the least-squares objective of the refinement
+        return float(np.sqrt(np.sum(xdot_[free] ** 2) + np.sum(fix_ ** 2)))
+
+    a_cl, xdot, du_fix, du_dx = closed(jac, f0, u)
+    for _ in range(max_iter if equilibrium else 0):
+        now = size(xdot, du_fix)
+        if now <= tol:
+            break
+        # damped Gauss-Newton; rcond drops the neutral directions (a conserved combination of
+        # states, e.g. int(e') - e of the RD-2 form, has no equilibrium value to find)
+        step = np.linalg.lstsq(a_cl[np.ix_(free, free)], -xdot[free], rcond=1e-8)[0]
+        lam = 1.0
+        while lam >= 1.0 / 64:
+            xt, ut = x.copy(), u + lam * (du_fix + du_dx[:, free] @ step)
+            xt[free] += lam * step
+            try:
+                jt, ft = _jacobian(prep.model, xt, r, ut, rel_step)
+            except (E.EnvelopeError, FloatingPointError):
+                lam *= 0.5
+                continue
+            at, xdt, dut, dudx = closed(jt, ft, ut)
+            if size(xdt, dut) < now:
+                x, u, jac, f0, a_cl, xdot, du_fix, du_dx = xt, ut, jt, ft, at, xdt, dut, dudx
+                break
+            lam *= 0.5
+        else:
+            break  # no step reduces the residual: stay at the best point and report its residual
+    fb = [i for i in feedback_states(a_cl) if i != AC.IH]
+    residual = max(float(np.max(np.abs(xdot[fb]))), float(np.max(np.abs(du_fix))))
+    return LoopJacobians(jac[:nx, :nx].copy(), jac[:nx, nx:nx + N_SLOTS].copy(), jac[:nx, nx + N_SLOTS:].copy(),
+                         jac[nx:, :nx].copy(), jac[nx:, nx:nx + N_SLOTS].copy(), jac[nx:, nx + N_SLOTS:].copy(),
+                         x, r, u, residual, prep.trim, prep.trim_values)

@@ -1,0 +1,168 @@
+"""The linearised real closed loop (analysis.real_loop, sim.linearise) and the margins (analysis.margins).
+
+* the Jacobian reproduces the simulator's own initial response to a small command step;
+* it has settled (halving the difference step changes nothing);
+* with an exact analytical inversion, an exact model and a fast actuator the real loop has the
+  poles of the ideal-inversion block model of chapter 4;
+* physics it must show: the NMP zero of gamma/eta becomes a pole when the gamma3 law inverts
+  L_eta eta'' (3.69), and the height mode of alpha2 + V1 has the growth rate g tan(alpha) / (2 V);
+* margins of textbook loops.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg as sl
+
+from f16verify.analysis.margins import frequency_response, loop_margins
+from f16verify.analysis.real_loop import analyse_real_loop, modes_of
+from f16verify.plant import ELEVATOR, F16, linearise, trim
+from f16verify.plant.actuators import THROTTLE
+from f16verify.sim import Command, Scenario, fly, signals
+from f16verify.sim.linearise import feedback_states, jacobians
+
+
+def _linear_step(rl, lid, amplitude, t):
+    """States of the linear closed loop after a command step (exact: augmented matrix exponential)."""
+    n = rl.A.shape[0]
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = rl.A
+    m[:n, n] = rl.B[:, rl.inputs.index(f"{lid}_cmd")] * amplitude
+    return np.array([sl.expm(m * tk)[:n, n] for tk in t])
+
+
+@pytest.mark.parametrize("loops,lid,kw", [
+    (("alpha2", "V1"), "alpha2", {}),
+    (("nz1", "V1"), "nz1", {}),
+    (("theta1",), "theta1", {"pch": False}),
+])
+def test_linearisation_reproduces_the_simulated_initial_response(loops, lid, kw):
+    dt, amp = 0.001, 1e-6
+    rl = analyse_real_loop(Scenario(loops=loops, duration=0.1, dt=dt, **kw), margins=False, ideal=False)
+    runs = [fly(Scenario(loops=loops, duration=0.1, dt=dt, commands={lid: Command(signals.step(0.0, s))}, **kw))
+            for s in (amp, -amp)]
+    t = runs[0]["t"]
+    lin = _linear_step(rl, lid, amp, t)
+    for state, signal in (("alpha", "alpha"), ("q", "q"), ("eta", "de")):
+        nonlinear = (runs[0][signal] - runs[1][signal]) / 2.0  # symmetric: second-order terms cancel
+        linear = lin[:, rl.states.index(state)]
+        err = np.max(np.abs(nonlinear - linear)) / np.max(np.abs(linear))
+        assert err < 1e-6, (state, err)
+
+
+def test_jacobian_has_settled_and_feeds_back_only_what_matters():
+    sc = Scenario(loops=("gamma1", "V1"), duration=1.0)
+    a, b = jacobians(sc), jacobians(sc, rel_step=5e-7)
+    assert np.max(np.abs(a.A - b.A)) <= 1e-6 * np.max(np.abs(a.A))
+    assert a.residual < 1e-10  # the trim is an equilibrium of the exact-model loop
+    rl = analyse_real_loop(sc, margins=False, ideal=False)
+    assert "x_e" not in rl.states and "h" in rl.states
+    assert "alpha2_int_e" not in rl.states  # RD-2 with the integrator on e': the integral of e has no gain
+    assert all(not n.startswith("slot") for n in rl.states)
+    # x0 (a range-like state) feeds nothing back; x1 and x2 feed each other
+    assert feedback_states(np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])) == [1, 2]
+
+
+def test_fast_actuator_and_exact_inversion_give_the_ideal_poles():
+    """q1 under exact analytical inversion: the real loop's slow poles are the block model's, and the
+    remaining difference shrinks like 1/w0 of the actuator (no actuator dynamics in the limit)."""
+    def worst(w0):
+        el = replace(ELEVATOR, w0=w0, zeta=0.9, rate_min=-1e3, rate_max=1e3)
+        rl = analyse_real_loop(Scenario(loops=("q1",), duration=1.0, elevator=el, inversion="analytical",
+                                        derivative_mode="exact", pch=False), margins=False)
+        c = rl.ideal[0]
+        slow = np.abs(c.poles) < w0 / 10
+        assert slow.sum() == 3  # RM, integrator and the error pole
+        return float(np.max(c.distance[slow] / np.abs(c.poles[slow])))
+    e200, e2000 = worst(200.0), worst(2000.0)
+    assert e2000 < 1e-3 and e2000 < e200 / 5
+
+
+def test_thesis_gamma3_law_turns_the_nmp_zero_of_gamma_into_a_pole():
+    """(3.69) inverts L_eta eta'': the elevator acceleration feeds through (D_u = 8.9), and the
+    closed loop has an unstable real pole at the right-half-plane zero of gamma/eta."""
+    ac = F16()
+    plant = linearise(ac, trim(ac, 150.0, 5000.0))
+    gamma_eta = control.ss(plant.A, plant.B[:, :1], (plant.C[3] - plant.C[1])[None, :], [[0.0]])
+    nmp = max(z.real for z in control.zeros(gamma_eta) if abs(z.imag) < 1e-9)
+    rl = analyse_real_loop(Scenario(loops=("gamma3", "V1"), duration=1.0), margins=False, ideal=False)
+    assert rl.jac.D_u[0, 0] > 1.0
+    unstable = [m for m in rl.modes if m.kind == "unstable"]
+    assert len(unstable) == 1 and abs(unstable[0].eigenvalue - nmp) < 0.02 * nmp
+    assert analyse_real_loop(Scenario(loops=("gamma3", "V1"), duration=1.0, elevator_acceleration_lift=False,
+                                      derivative_mode="smooth", lift_damping=True),
+                             margins=False, ideal=False).jac.D_u[0, 0] == 0.0
+
+
+def test_alpha_and_speed_hold_leave_a_slowly_divergent_height_mode():
+    """With alpha and V held, the thrust's vertical component feeds gamma back: gamma' ~ g tan(alpha)/V gamma,
+    so the height mode grows with Re = g tan(alpha) / (2 V) (beyond the thesis)."""
+    rl = analyse_real_loop(Scenario(loops=("alpha2", "V1"), duration=1.0), margins=False, ideal=False)
+    tp = rl.jac.trim
+    height = max(rl.modes, key=lambda m: m.eigenvalue.real)
+    assert height.kind == "unstable" and abs(height.eigenvalue.imag) > 0
+    assert dict(height.participation).get("h", 0) > 0.3
+    assert height.eigenvalue.real == pytest.approx(9.80665 * math.tan(tp.alpha) / (2 * tp.speed), rel=0.05)
+
+
+def test_modes_classify_neutral_and_participation():
+    a = np.diag([0.0, -1.0, 2.0])
+    a[0, 1] = 1.0
+    modes = {m.kind: m for m in modes_of(a, ["x", "y", "z"])}
+    assert set(modes) == {"neutral", "stable", "unstable"}
+    assert modes["unstable"].participation == (("z", 1.0),)
+
+
+def test_margins_of_textbook_loops():
+    # 2 / (s + 1)^3: GM = 4 (12.04 dB) at sqrt(3) rad/s; PM at w = sqrt(2^(2/3) - 1)
+    L = control.ss(control.tf([2.0], [1.0, 3.0, 3.0, 1.0]))
+    m = loop_margins(L)
+    wc = math.sqrt(2 ** (2 / 3) - 1)
+    pm = 180.0 - 3 * math.degrees(math.atan(wc))
+    assert m.gain_margin_db == pytest.approx(20 * math.log10(4), abs=1e-6)
+    assert m.gain_margin_omega == pytest.approx(math.sqrt(3), rel=1e-6)
+    assert m.phase_margin_deg == pytest.approx(pm, abs=1e-6)
+    assert m.delay_margin_s == pytest.approx(math.radians(pm) / wc, rel=1e-6)
+    # balanced disk margin: min over w of 2 |1 + L| / |1 - L| (dense grid, SISO)
+    w = np.logspace(-2, 3, 20001)
+    h = frequency_response(L.A, L.B, L.C, L.D, w)
+    assert m.disk_margin == pytest.approx(float(np.min(2 * np.abs(1 + h) / np.abs(1 - h))), rel=1e-3)
+    assert m.closed_loop_stable
+    # an integrator k/s: infinite gain margin, PM 90 deg at w = k, delay margin pi / (2 k)
+    k = 3.0
+    mi = loop_margins(control.ss(control.tf([k], [1.0, 0.0])))
+    assert math.isinf(mi.gain_margin_db) and mi.phase_margin_deg == pytest.approx(90.0, abs=1e-6)
+    assert mi.delay_margin_s == pytest.approx(math.pi / (2 * k), rel=1e-6)
+    # an unstable closed loop is flagged: 10 / (s + 1)^3 (gain above the margin of 4)
+    assert not loop_margins(control.ss(control.tf([10.0], [1.0, 3.0, 3.0, 1.0]))).closed_loop_stable
+
+
+def test_real_loop_margins_at_the_actuators():
+    rl = analyse_real_loop(Scenario(loops=("q1", "V1"), duration=1.0))
+    assert set(rl.margins) == {"elevator", "throttle"}
+    e = rl.margins["elevator"]
+    assert e.closed_loop_stable and 0.2 < e.disk_margin < 2.0 and 30.0 < e.phase_margin_deg < 90.0
+    # breaking the loop and closing it again gives the closed loop back
+    L = rl.broken_at("elevator")
+    closed = L.A - L.B @ L.C / (1.0 + L.D[0, 0])
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(closed)), np.sort_complex(np.linalg.eigvals(rl.A)),
+                       rtol=1e-6, atol=1e-8)
+    assert {c.loop for c in rl.ideal} == {"q1", "V1"}
+    assert all(c.margins.closed_loop_stable for c in rl.ideal)
+
+
+def test_state_space_is_named_and_consistent():
+    rl = analyse_real_loop(Scenario(loops=("alpha2", "V1"), duration=1.0, throttle=THROTTLE), margins=False,
+                           ideal=False)
+    sys = rl.state_space()
+    assert sys.state_labels == rl.states and sys.input_labels == ["alpha2_cmd", "V1_cmd"]
+    assert "nz" in sys.output_labels and "eta_cmd" in sys.output_labels
+    # the outputs gamma and nz are those of the plant: gamma = theta - alpha at every state
+    i_g = sys.output_labels.index("gamma")
+    row = sys.C[i_g]
+    assert row[rl.states.index("theta")] == pytest.approx(1.0, rel=1e-6)
+    assert row[rl.states.index("alpha")] == pytest.approx(-1.0, rel=1e-6)
