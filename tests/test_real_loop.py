@@ -166,3 +166,18 @@ def test_state_space_is_named_and_consistent():
     row = sys.C[i_g]
     assert row[rl.states.index("theta")] == pytest.approx(1.0, rel=1e-6)
     assert row[rl.states.index("alpha")] == pytest.approx(-1.0, rel=1e-6)
+
+
+def test_real_loop_metric_of_a_case_run():
+    from f16verify.errors import CaseError
+    from f16verify.verify.metrics import RunContext, compute
+
+    ctx = RunContext({"nz1": fly(Scenario(loops=("nz1", "V1"), duration=0.2))})
+    assert compute(ctx, "real_loop", "nz1", {"quantity": "stable"}) is False
+    assert compute(ctx, "real_loop", "nz1", {"quantity": "unstable_modes"}) == 2
+    assert compute(ctx, "real_loop", "nz1", {"quantity": "max_real"}) > 1.0
+    assert compute(ctx, "real_loop", "nz1", {"quantity": "eigenvalue_near", "near": [0.0, 17.0]}) > 1.0
+    with pytest.raises(CaseError):
+        compute(ctx, "real_loop", "nz1", {"quantity": "bogus"})
+    with pytest.raises(CaseError):
+        compute(ctx, "real_loop", "nz1", {"quantity": "disk_margin", "channel": "rudder"})

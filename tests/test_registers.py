@@ -36,7 +36,9 @@ def test_requirements_match_spec_section_10():
     assert {i for i in shipped if i.startswith("REQ-")} == set(ids)
     # the beyond-the-thesis evidence is traced to the spec's extension ids (Sec. 12)
     spec_ext = set(_row_ids(_spec_section("## 12. Future work", "| EXT-08"), "EXT")) | {"EXT-08"}
-    assert {i for i in shipped if i.startswith("EXT-")} <= spec_ext
+    own = {r["id"] for r in registry.requirements() if r.get("origin") == "f16verify"}
+    assert {i for i in shipped if i.startswith("EXT-")} - own <= spec_ext
+    assert not own & spec_ext  # an id the project adds never reuses one of the spec's
 
 
 def test_requirement_groups_are_spec_headings():
@@ -68,7 +70,7 @@ def test_loaders_return_copies_and_lookup_covers_everything():
     assert lookup["I-01"]["kind"] == "inconsistency" and "−4.79" in lookup["I-01"]["text"]
     assert lookup["A-08"]["kind"] == "assumption" and "5000 m" in lookup["A-08"]["text"]
     assert lookup["REQ-ACT-07"]["group"] == "10.2 Actuators"
-    assert len(lookup) == 69 + 3 + 14 + 25 + 20  # REQ + EXT-02/03/08 + A + R + I
+    assert len(lookup) == 69 + 3 + 2 + 14 + 25 + 20  # REQ + EXT-02/03/08 + EXT-09/10 (project) + A + R + I
 
 
 def test_environment_stamp_has_schema_fields():

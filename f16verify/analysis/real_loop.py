@@ -1,4 +1,4 @@
-"""The real closed loop, linearised: what flies, not the ideal inversion (beyond the thesis, EXT-06).
+"""The real closed loop, linearised: what flies, not the ideal inversion (beyond the thesis, EXT-09).
 
 The thesis analyses each loop under ideal inversion (plant, inversion and on-board model
 cancel, §4.2; :mod:`.linear_models`).  Here the Jacobian of the *complete* closed loop the

@@ -407,3 +407,58 @@ def percentile_abs(ctx, run=None, signal="error", q=99.0, window=None, normalise
     impulses of a multilinear plant's third derivative at table breakpoints)."""
     r = ctx.get(run)
     return _scale(float(np.percentile(np.abs(_finite(r[signal][_window(r, window)])), q)), normalise)
+
+
+# ---------------------------------------------------------------- the linearised real loop of a run
+REAL_LOOP_QUANTITIES = ("max_real", "least_damping", "stable", "unstable_modes", "eigenvalue_near",
+                        "disk_margin", "phase_margin", "gain_margin", "delay_margin", "feedthrough")
+
+
+def _real_loop(ctx, run):
+    """The linearised real closed loop of run ``run``'s scenario at its trim, computed once per case."""
+    from ..analysis.real_loop import analyse_real_loop
+
+    cache = ctx.__dict__.setdefault("_real_loops", {})
+    key = run if run is not None else next(iter(ctx.results))
+    if key not in cache:
+        r = ctx.get(run)
+        scenario = r.meta.get("scenario") if hasattr(r, "meta") else None
+        if scenario is None or not hasattr(scenario, "slot_of"):
+            raise CaseError(f"real_loop: run {key!r} is not a closed-loop simulation")
+        cache[key] = analyse_real_loop(scenario, ideal=False)
+    return cache[key]
+
+
+@metric
+def real_loop(ctx, run=None, quantity="max_real", near=None, channel="elevator"):
+    """A number of the linearised real closed loop at the run's trim (analysis.real_loop, EXT-09).
+
+    ``quantity``: ``max_real`` largest real part of the non-neutral modes [1/s]; ``least_damping``;
+    ``stable`` (bool); ``unstable_modes`` (count); ``eigenvalue_near`` the real part of the mode
+    nearest to ``near`` = [re, im] [1/s]; ``disk_margin``, ``phase_margin`` [deg], ``gain_margin``
+    [dB], ``delay_margin`` [s] at the actuator command ``channel``; ``feedthrough`` d eta_cmd / d
+    eta_cmd' of the elevator-acceleration loop (D_u, > 1 when the law inverts L_eta eta'').
+    """
+    if quantity not in REAL_LOOP_QUANTITIES:
+        raise CaseError(f"real_loop: unknown quantity {quantity!r}; valid: {', '.join(REAL_LOOP_QUANTITIES)}")
+    rl = _real_loop(ctx, run)
+    if quantity == "max_real":
+        return float(rl.least_stable.eigenvalue.real)
+    if quantity == "least_damping":
+        return float(rl.least_damping)
+    if quantity == "stable":
+        return bool(rl.stable)
+    if quantity == "unstable_modes":
+        return sum(1 + (m.eigenvalue.imag != 0) for m in rl.modes if m.kind == "unstable")
+    if quantity == "eigenvalue_near":
+        if near is None:
+            raise CaseError("real_loop: eigenvalue_near needs near = [re, im]")
+        z = complex(*near)
+        return float(min(rl.modes, key=lambda m: abs(m.eigenvalue - z)).eigenvalue.real)
+    if quantity == "feedthrough":
+        return float(rl.jac.D_u[0, 0])
+    if channel not in rl.margins:
+        raise CaseError(f"real_loop: no loop closes at the {channel} command in run {run!r}")
+    m = rl.margins[channel]
+    return float({"disk_margin": m.disk_margin, "phase_margin": m.phase_margin_deg,
+                  "gain_margin": m.gain_margin_db, "delay_margin": m.delay_margin_s}[quantity])

@@ -186,7 +186,7 @@ def run_case(case: Case, out_dir: Path) -> dict:
         if i == 0:
             record["timeseries"] = f"cases/{case.id}/{fname}"
     record["figures"] = _figures(case, results, proc, case_dir)
-    record["tables"] = proc.tables + _run_tables(case, results)
+    record["tables"] = proc.tables + _run_tables(case, results) + _real_loop_tables(ctx)
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
     record["run_failed"] = status_fails(record["status"], len(record["checks"]))
     record["verdict"] = FAIL if record["run_failed"] else case_verdict(record["checks"])
@@ -217,6 +217,23 @@ def _figures(case: Case, results: dict, proc: ProcedureResult, case_dir: Path) -
     for name, svg, caption in figs:
         (case_dir / f"{name}.svg").write_text(svg)
         out.append({"file": f"cases/{case.id}/{name}.svg", "caption": caption})
+    return out
+
+
+def _real_loop_tables(ctx: RunContext) -> list[dict]:
+    """The linearised real loops the checks used (metric real_loop): modes and margins at the trim."""
+    out = []
+    for name, rl in getattr(ctx, "_real_loops", {}).items():
+        tp = rl.jac.trim
+        rows = [[f"{m.eigenvalue.real:.4g}" + (f" ± {abs(m.eigenvalue.imag):.4g}j" if m.eigenvalue.imag else ""),
+                 m.kind, f"{m.zeta:.3f}", f"{m.wn:.4g}", m.lives_in] for m in rl.modes]
+        margins = "; ".join(f"{ch}: disk {mg.disk_margin:.3f}, PM {mg.phase_margin_deg:.1f} deg, "
+                            f"GM {mg.gain_margin_db:.1f} dB, delay {mg.delay_margin_s:.3g} s"
+                            for ch, mg in rl.margins.items()) or "-"
+        out.append({"title": f"Run {name}: real closed loop linearised at the trim (V = {tp.speed:g} m/s, "
+                             f"h = {tp.altitude:g} m; EXT-09); margins at the actuator commands: {margins}",
+                    "columns": ["eigenvalue [1/s]", "kind", "damping", "wn [rad/s]", "lives in (participation)"],
+                    "rows": rows})
     return out
 
 
