@@ -132,6 +132,13 @@ def test_margins_of_textbook_loops():
     h = frequency_response(L.A, L.B, L.C, L.D, w)
     assert m.disk_margin == pytest.approx(float(np.min(2 * np.abs(1 + h) / np.abs(1 - h))), rel=1e-3)
     assert m.closed_loop_stable
+    # the disk margins are python-control's (same grid), also beyond alpha = 2
+    from f16verify.analysis.margins import OMEGA
+    for loop_tf in (L, control.ss(control.tf([0.5], [1.0, 1.0])), control.ss(control.tf([4.0, 2.0], [1.0, 3.0, 0.0]))):
+        mine = loop_margins(loop_tf)
+        dm, dgm, dpm = control.disk_margins(loop_tf, OMEGA, skew=0.0)
+        assert (mine.disk_margin, mine.disk_gain_margin_db, mine.disk_phase_margin_deg) == pytest.approx(
+            (dm, dgm, dpm), rel=1e-9)
     # an integrator k/s: infinite gain margin, PM 90 deg at w = k, delay margin pi / (2 k)
     k = 3.0
     mi = loop_margins(control.ss(control.tf([k], [1.0, 0.0])))

@@ -106,3 +106,82 @@ def region_figure(loop_id: str = "q1", boundary: str = "imag", path: str | Path 
     if path is not None:
         save_figure(fig, path, svg)
     return svg
+
+
+def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0, "A-08"),)):
+    """Heat maps of an :class:`~f16verify.analysis.envelope.EnvelopeMap` over speed x altitude.
+
+    Left: the least damping ratio of the real loop's non-neutral modes (red below 0: a mode
+    grows); right: the disk margin at the elevator command.  Cells where the real loop is
+    unstable carry a cross (there a disk margin guarantees nothing), a plus where it is only
+    slowly unstable (every growing mode doubles slower than 55 s), a ring where the loop is
+    stable but a mode lies outside the Γ of its loop; empty cells (outside the envelope, no trim) are hatched grey, with
+    their counts in the legend; ``marks`` (speed, altitude, label) are starred -- by default
+    A-08, the trim point of every thesis case.
+    """
+    from matplotlib.colors import TwoSlopeNorm
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    v, h = emap.speeds, emap.altitudes
+
+    def edges(x):
+        if len(x) == 1:  # a single row or column: a cell of 5 % of the value (at least 1)
+            half = max(0.05 * abs(x[0]), 1.0)
+            return np.array([x[0] - half, x[0] + half])
+        mid = (x[1:] + x[:-1]) / 2
+        return np.concatenate([[x[0] - (mid[0] - x[0])], mid, [x[-1] + (x[-1] - mid[-1])]])
+
+    def mask(test):
+        return np.array([bool(test(p)) for p in emap.points]).reshape(len(h), len(v))
+
+    ve, he = edges(v), edges(h) / 1000.0
+    empty = mask(lambda p: not p.trimmed)
+    unstable = mask(lambda p: p.trimmed and not p.stable and not p.slowly_unstable)
+    slow = mask(lambda p: p.trimmed and bool(p.slowly_unstable))
+    outside = mask(lambda p: p.trimmed and p.stable and not p.gamma_compliant)  # unstable ones are marked already
+    fig = Figure(figsize=(11.0, 4.6))
+    axes = fig.subplots(1, 2)
+    fields = [("least_damping", "least damping ratio of the real loop", "RdBu", TwoSlopeNorm(0.0, -1.0, 1.0)),
+              ("disk_margin", "disk margin at the elevator command", "viridis", None)]
+    for ax, (name, label, cmap, norm) in zip(axes, fields):
+        z = emap.grid(name)
+        if norm is None:
+            mesh = ax.pcolormesh(ve, he, z, cmap=cmap, vmin=0.0, shading="flat")
+        else:
+            mesh = ax.pcolormesh(ve, he, np.clip(z, -1.0, 1.0), cmap=cmap, norm=norm, shading="flat")
+        fig.colorbar(mesh, ax=ax, pad=0.02).set_label(label)
+        handles = []
+        if np.any(empty):
+            ax.pcolor(ve, he, np.where(empty, 1.0, np.nan), hatch="///", cmap="Greys", vmin=0, vmax=4, shading="flat")
+            handles.append(Patch(facecolor="0.85", hatch="///",
+                                 label=f"no trim / outside the envelope ({int(empty.sum())})"))
+        for m, marker, text in ((unstable, "x", "real loop unstable"),
+                                (slow, "+", "only slowly unstable (doubling > 55 s)"),
+                                (outside, "o", "stable, a mode outside its loop's Γ")):
+            yy, xx = np.nonzero(m)
+            if len(xx):
+                handles.append(ax.plot(v[xx], h[yy] / 1000.0, marker, ms=5, mfc="none", color="black", ls="none",
+                                       label=f"{text} ({len(xx)})")[0])
+        for sv, sh, text in marks:
+            handles.append(ax.plot([sv], [sh / 1000.0], "*", ms=13, color="gold", mec="black", ls="none",
+                                   label=f"{text} ({sv:g} m/s, {sh / 1000:g} km)")[0])
+        ax.set_xlabel("true airspeed V [m/s]")
+        ax.set_ylabel("altitude h [km]")
+        ax.grid(False)
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8, frameon=False)
+    regions = ", ".join(f"{k}: Γ {r}" for k, r in emap.regions.items())
+    fig.suptitle(title or f"Real closed loop {' + '.join(emap.loops)} over the envelope ({regions})", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def envelope_figure(emap, path: str | Path | None = None, title: str | None = None) -> str:
+    """SVG text of :func:`plot_envelope`, optionally written to ``path`` (.svg or .png)."""
+    if path is not None:
+        _plot_suffix(path)
+    fig = plot_envelope(emap, title)
+    svg = figure_svg(fig)
+    if path is not None:
+        save_figure(fig, path, svg)
+    return svg

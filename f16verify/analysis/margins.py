@@ -4,8 +4,10 @@
   logarithmic frequency grid and refined by bisection on the exact frequency response;
 * the time-delay margin min(PM_i / w_i) over the gain crossovers (the pure delay that brings
   the phase margin at that crossover to zero);
-* the balanced disk margin (skew 0) with its disk-based gain and phase margins, from
-  ``control.disk_margins``.
+* the balanced disk margin (skew 0) with its disk-based gain and phase margins: for a SISO
+  loop alpha = min over w of 2 |1 + L| / |1 - L| = 1 / max |(S - T) / 2|, computed here from the
+  same frequency response (the formulas of ``control.disk_margins``, which the tests compare
+  with; calling it costs 35 ms a loop, two thirds of an envelope point).
 
 The frequency band is 0.01-1000 rad/s (:data:`OMEGA`).  Below 0.01 rad/s (periods over ten
 minutes) live only the neutral attitude and altitude modes and the height mode, which an outer
@@ -82,6 +84,21 @@ def frequency_response(A, B, C, D, omega: np.ndarray) -> np.ndarray:
     return (C[None] @ x)[:, 0, 0] + d
 
 
+def disk_gain_phase(alpha: float) -> tuple[float, float]:
+    """Disk-based gain margin [dB] and phase margin [deg] of a balanced (skew 0) disk margin ``alpha``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g_min = (1.0 - 0.5 * alpha) / (1.0 + 0.5 * alpha)
+        g_max = (1.0 + 0.5 * alpha) / (1.0 - 0.5 * alpha) if alpha != 2.0 else math.inf
+        ratio = min(1.0 / g_min, g_max) if g_min != 0.0 else g_max
+        dgm = 20.0 * math.log10(ratio) if ratio > 0.0 else math.inf
+        if math.isnan(dgm):
+            dgm = math.inf
+        if math.isinf(g_max):
+            return dgm, 90.0
+        c = (1.0 + g_min * g_max) / (g_min + g_max)
+        return dgm, (math.inf if abs(c) >= 1.0 else math.degrees(math.acos(c)))
+
+
 def _bisect(fun, lo: float, hi: float, iters: int = 60) -> float:
     flo = fun(lo)
     for _ in range(iters):
@@ -117,8 +134,6 @@ def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
     >>> round(m.gain_margin_db, 2), round(m.phase_margin_deg, 2), round(m.delay_margin_s, 3)
     (12.04, 67.6, 1.539)
     """
-    import control
-
     A, B, C, D = (np.asarray(M, float) for M in (L.A, L.B, L.C, L.D))
     resp = frequency_response(A, B, C, D, omega)
 
@@ -150,8 +165,9 @@ def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
     closed = A - B @ C / (1.0 + float(D.ravel()[0])) if A.size else A
     lam = np.linalg.eigvals(closed) if A.size else np.zeros(0)
     stable = not bool(np.any((lam.real > NEUTRAL) & (np.abs(lam) > NEUTRAL)))
-    dm, dgm, dpm = control.disk_margins(L, omega, skew=0.0)
-    alpha = 2.0 * np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)  # the same, per frequency
+    alpha = 2.0 * np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)
+    dm = float(np.min(alpha))
+    dgm, dpm = disk_gain_phase(dm)
     return Margins(channel, gm.margin if gm else math.inf, gm.omega if gm else None,
                    pm.margin if pm else math.inf, pm.omega if pm else None,
                    min(delays) if delays else math.inf, float(dm), float(dgm), float(dpm), stable, open_unstable,

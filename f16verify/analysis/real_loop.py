@@ -16,7 +16,9 @@ remains is classified mode by mode:
 * ``unstable``: Re lambda > NEUTRAL; ``stable`` otherwise.
 
 A slow altitude (height) mode -- density changes with h feed the forces -- is a genuine mode
-of the real loop; its participation names it.  ``stable`` of the loop means: no unstable mode.
+of the real loop; its participation names it.  ``stable`` of the loop means: no unstable mode;
+``slowly_unstable``: unstable only in modes that double slower than 55 s (the Level-3 phugoid
+limit of MIL-F-8785C), which a pilot or an outer loop handles.
 Each mode lists the states it lives in by participation factor |v_k w_k| (right and left
 eigenvectors, normalised to sum 1 per mode).
 
@@ -43,6 +45,7 @@ from .margins import NEUTRAL, Margins, loop_margins
 from .minimal import minimal_realisation
 
 PARTICIPATION_SHOWN = 0.1  # states with at least this share are named for a mode
+SLOW_DOUBLING = 55.0  # s: an unstable mode doubling slower than this is "slow" (MIL-F-8785C, Level 3 phugoid T2)
 _SLOT_STATES = ("rm", "rm_d1", "rm_d2", "int_e", "int_e_d1", "int_e_d2")
 
 
@@ -65,6 +68,7 @@ class Mode:
     wn: float  # rad/s
     zeta: float  # damping ratio (1 for a stable real pole, -1 for an unstable one)
     participation: tuple[tuple[str, float], ...]  # (state, share) with share >= PARTICIPATION_SHOWN
+    participation_all: tuple[tuple[str, float], ...] = ()  # every state's share (sum 1)
 
     @property
     def time_to_double(self) -> float:
@@ -123,6 +127,12 @@ class RealLoop:
         return not any(m.kind == "unstable" for m in self.modes)
 
     @property
+    def slowly_unstable(self) -> bool:
+        """Unstable, but only in modes whose time to double is at least :data:`SLOW_DOUBLING` (e.g. the height mode)."""
+        bad = [m for m in self.modes if m.kind == "unstable"]
+        return bool(bad) and all(m.time_to_double >= SLOW_DOUBLING for m in bad)
+
+    @property
     def least_stable(self) -> Mode:
         """The non-neutral mode with the largest real part."""
         cands = [m for m in self.modes if m.kind != "neutral"] or self.modes
@@ -174,6 +184,7 @@ class RealLoop:
                                                            "elevator_deg": math.degrees(tp.elevator),
                                                            "throttle": tp.throttle},
             "equilibrium_residual": self.jac.residual, "states": self.states, "stable": self.stable,
+            "slowly_unstable": self.slowly_unstable,
             "eigenvalues": [[m.eigenvalue.real, m.eigenvalue.imag] for m in self.modes],
             "least_damping": self.least_damping,
             "least_stable": ls.as_dict() | {"lives_in": ls.lives_in},
@@ -201,11 +212,12 @@ def modes_of(a: np.ndarray, names: Sequence[str]) -> list[Mode]:
         p = p / p.sum() if p.sum() > 0 else p
         order = np.argsort(-p)
         part = tuple((names[k], float(p[k])) for k in order if p[k] >= PARTICIPATION_SHOWN)
+        full = tuple((names[k], float(p[k])) for k in order)
         wn = abs(z)
         zeta = -z.real / wn if wn > 0 else 1.0
         kind = "neutral" if wn <= NEUTRAL else ("unstable" if z.real > NEUTRAL else "stable")
         z = complex(z.real, 0.0) if abs(z.imag) <= 1e-9 * max(1.0, wn) else z
-        out.append(Mode(z, kind, wn, zeta, part))
+        out.append(Mode(z, kind, wn, zeta, part, full))
     return out
 
 
@@ -273,6 +285,51 @@ def pair_poles(ideal: np.ndarray, real: np.ndarray) -> tuple[np.ndarray, np.ndar
     paired = np.full(ideal.size, np.nan + 0j)
     paired[rows] = real[cols]
     return paired, np.abs(ideal - paired)
+
+
+def mode_owner(mode: Mode, scenario: Scenario) -> str | None:
+    """The flown loop a mode belongs to, by participation (None: the internal dynamics).
+
+    The states are grouped: per flown loop its reference-model and integrator states and its
+    output where that is a state (q, alpha, theta, V); the elevator actuator with the loop that
+    commands it (the innermost of the cascade), the throttle actuator with V1; the remaining
+    plant states (attitude, altitude, ...) are the internal dynamics.  The group with the
+    largest total participation owns the mode.
+    """
+    shares: dict = {}
+    own_output = {registry_loop(lid).output: lid for lid in scenario.slot_of}
+    for name, share in mode.participation_all:
+        head = name.split("_")[0]
+        if head in scenario.slot_of and "_" in name:
+            group = head
+        elif name in ("eta", "eta_rate"):
+            group = scenario.chain[-1] if scenario.chain else None
+        elif name in ("dth", "dth_rate"):
+            group = "V1" if scenario.velocity else None
+        else:
+            group = own_output.get(name)
+        shares[group] = shares.get(group, 0.0) + share
+    return max(shares.items(), key=lambda kv: kv[1])[0] if shares else None
+
+
+def design_compliance(rl: "RealLoop", regions: dict[str, str]) -> dict[str, list[Mode]]:
+    """Per flown loop (and ``None`` for the internal dynamics), the non-neutral modes outside its Γ.
+
+    ``regions``: loop id -> Γ (``gamma_regions`` syntax) the gains were designed for; the internal
+    dynamics (no owner) only have to be stable (Γ = the open left half-plane).
+    """
+    from .gamma_regions import parse_boundary
+
+    out: dict = {}
+    for m in rl.modes:
+        if m.kind == "neutral":
+            continue
+        owner = mode_owner(m, rl.scenario)
+        gammas = parse_boundary(regions.get(owner, "imag") if owner else "imag")
+        z = np.array([m.eigenvalue])
+        if not all(bool(g.contains(z)[0]) for g in gammas):
+            out.setdefault(owner, []).append(m)
+    return out
 
 
 def analyse_real_loop(scenario: Scenario, *, margins: bool = True, ideal: bool = True,

@@ -2,7 +2,8 @@
 
 Exit codes: 0 success (every required check passes), 1 a check failed, 2 usage or input error.
 Expected errors print one line on stderr, never a traceback.  The commands ``trim``, ``list``,
-``run``, ``run-all`` and ``report`` are here, ``stability`` in :mod:`.stability`.
+``run``, ``run-all`` and ``report`` are here, ``stability`` in :mod:`.stability`, ``envelope`` in
+:mod:`.envelope`.
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from typing import Optional
 import typer
 
 from ..errors import F16VerifyError
-from . import stability
+from . import envelope, stability
 from .exits import fail
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -175,6 +176,7 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
 
 
 stability.register(app)
+envelope.register(app)
 
 
 def main() -> None:

@@ -1,0 +1,205 @@
+"""The ``envelope`` command: the real closed loop linearised at one trim, or mapped over the envelope.
+
+Examples::
+
+    f16verify envelope --loop nz1                              # map on the default grid
+    f16verify envelope --loop nz1 --speed 150 --altitude 5000  # one point: modes, margins, ideal poles
+    f16verify envelope --loop alpha2 --speed 100:200:21 --altitude 0:12000:13 --plot map.png
+    f16verify envelope --loop nz2 --derivative-mode smooth --lift-damping --no-elevator-acceleration-lift --json
+
+A range is START:STOP:COUNT (evenly spaced, both ends included), a list A,B,C or one value.
+Cells outside the envelope or without a trim are marked with their reason, never errors; an
+unknown loop, a malformed range or an impossible option is one line on stderr and exit code 2.
+"""
+from __future__ import annotations
+
+import json
+import math
+from typing import Optional
+
+import typer
+
+from ..errors import F16VerifyError
+from .exits import fail
+
+RANGE_SYNTAX = "START:STOP:COUNT, A,B,C or one value"
+
+
+def parse_range(text: str, option: str) -> list[float]:
+    """Values of a range option (see :data:`RANGE_SYNTAX`); exits with code 2 when malformed."""
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+            if count < 1 or (count == 1 and start != stop):
+                raise ValueError
+            values = [start + (stop - start) * i / max(count - 1, 1) for i in range(count)]
+        else:
+            values = [float(v) for v in text.split(",")]
+        if not values or not all(math.isfinite(v) for v in values):
+            raise ValueError
+    except ValueError:
+        fail(f"malformed {option} {text!r}; expected {RANGE_SYNTAX}, e.g. 100:200:11")
+    if len(values) > 200:
+        fail(f"{option} {text!r} has {len(values)} values; at most 200")
+    return values
+
+
+def _fmt(z: complex) -> str:
+    return f"{z.real:.4g}" + (f" ± {abs(z.imag):.4g}j" if z.imag else "")
+
+
+def _print_point(rl) -> None:
+    d = rl.as_dict()
+    typer.echo(f"real closed loop {' + '.join(d['loops'])} at V = {d['speed']:g} m/s, h = {d['altitude']:g} m, "
+               f"gamma = {d['gamma_deg']:g} deg: alpha {d['trim']['alpha_deg']:.3f} deg, elevator "
+               f"{d['trim']['elevator_deg']:.3f} deg, throttle {d['trim']['throttle']:.4f} "
+               f"(equilibrium residual {d['equilibrium_residual']:.1e})")
+    ls = rl.least_stable
+    verdict = "STABLE" if rl.stable else ("SLOWLY UNSTABLE" if rl.slowly_unstable else "UNSTABLE")
+    typer.echo(f"  {verdict}: least-stable mode {_fmt(ls.eigenvalue)} 1/s "
+               f"(damping {ls.zeta:.3f}), lives in {ls.lives_in}")
+    typer.echo(f"  {'eigenvalue [1/s]':<24} {'kind':<9} {'damping':>8} {'wn [rad/s]':>11}  lives in")
+    for m in rl.modes:
+        typer.echo(f"  {_fmt(m.eigenvalue):<24} {m.kind:<9} {m.zeta:>8.3f} {m.wn:>11.4g}  {m.lives_in}")
+    for ch, mg in rl.margins.items():
+        typer.echo(f"  margins at the {ch} command: gain {mg.gain_margin_db:.2f} dB, phase {mg.phase_margin_deg:.1f} deg, "
+                   f"delay {mg.delay_margin_s:.3g} s, disk {mg.disk_margin:.3f} (±{mg.disk_gain_margin_db:.2f} dB, "
+                   f"±{mg.disk_phase_margin_deg:.1f} deg)" + ("" if mg.closed_loop_stable else
+                                                              "  [closed loop unstable: no guarantee]"))
+    for c in rl.ideal:
+        pairs = "; ".join(f"{_fmt(p)} -> {_fmt(q)}" for p, q in zip(c.poles, c.paired) if p.imag >= 0)
+        typer.echo(f"  ideal inversion {c.loop} ({c.situation}): poles -> nearest real-loop poles: {pairs}")
+        mg = c.margins
+        typer.echo(f"    margins at the ideal model's actuator input: phase {mg.phase_margin_deg:.1f} deg, "
+                   f"disk {mg.disk_margin:.3f}, delay {mg.delay_margin_s:.3g} s")
+
+
+def _print_map(emap) -> None:
+    c = emap.counts()
+    typer.echo(f"real closed loop {' + '.join(emap.loops)} over {len(emap.speeds)} speeds x {len(emap.altitudes)} "
+               f"altitudes: {c['trimmed']} of {c['points']} points trim, {c['stable']} stable, "
+               f"{c['slowly_unstable']} only slowly unstable, "
+               f"{c['gamma_compliant']} with the design poles in their Γ "
+               f"({', '.join(f'{k}: {r}' for k, r in emap.regions.items())})")
+    typer.echo("  S stable, U unstable, u only slowly unstable (doubling > 55 s), . no trim / outside the envelope; "
+               "the number: disk margin at the elevator")
+    typer.echo("  h [m] \\ V [m/s] " + " ".join(f"{v:>7g}" for v in emap.speeds))
+    n = len(emap.speeds)
+    for i in range(len(emap.altitudes) - 1, -1, -1):
+        cells = []
+        for p in emap.points[i * n:(i + 1) * n]:
+            if not p.trimmed:
+                cells.append(f"{'.':>7}")
+            else:
+                dm = "" if p.disk_margin is None else f"{p.disk_margin:.2f}"
+                cells.append(f"{('S' if p.stable else ('u' if p.slowly_unstable else 'U')) + dm:>7}")
+        typer.echo(f"  {emap.altitudes[i]:>15g} " + " ".join(cells))
+    reasons = sorted({p.reason.split(';')[0] for p in emap.points if not p.trimmed})
+    for r in reasons[:6]:
+        typer.echo(f"  empty: {r}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``envelope`` to ``app``."""
+
+    @app.command("envelope")
+    def envelope(
+        loop: str = typer.Option(..., "--loop", help="the elevator loop (its cascade is added), e.g. nz1"),
+        speed: str = typer.Option("100:200:11", "--speed", help=f"true airspeed in m/s: {RANGE_SYNTAX}"),
+        altitude: str = typer.Option("0:12000:7", "--altitude", help=f"altitude in m: {RANGE_SYNTAX}"),
+        gamma: float = typer.Option(0.0, "--gamma", help="flight-path angle of the trim in deg"),
+        velocity: bool = typer.Option(True, "--velocity/--no-velocity", help="fly V1 on the throttle as in chapter 5"),
+        derivative_mode: str = typer.Option("gradient", "--derivative-mode",
+                                            help="on-board partials: gradient | exact | smooth"),
+        inversion: str = typer.Option("allocation", "--inversion", help="q-dot inversion: allocation | analytical"),
+        pch: bool = typer.Option(True, "--pch/--no-pch", help="pseudo-control hedging"),
+        lift_damping: bool = typer.Option(False, "--lift-damping/--no-lift-damping",
+                                          help="keep L_q q' in the on-board derivative chain"),
+        acc_lift: bool = typer.Option(True, "--elevator-acceleration-lift/--no-elevator-acceleration-lift",
+                                      help="gamma3/nz2 laws invert L_eta eta'' (3.69)"),
+        nz1_denominator: bool = typer.Option(False, "--nz1-thesis-denominator",
+                                             help="nz1 law with the printed K_alpha - T cos(alpha)"),
+        rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 integrator on de (4.35) | e (Fig. 40)"),
+        plant_surface: str = typer.Option("multilinear", "--plant-surface", help="plant tables: multilinear | smooth"),
+        jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes for a map"),
+        plot: Optional[str] = typer.Option(None, "--plot", help="write the map figure (FILE.svg or FILE.png)"),
+        as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
+    ) -> None:
+        """Linearise the real closed loop (inversion with its on-board model, actuators, PCH) at a trim,
+        or map its stability, Γ-compliance and disk margin over speed x altitude."""
+        from pathlib import Path
+
+        from ..fcs.loops import LOOP_IDS
+
+        if loop not in LOOP_IDS or loop == "V1":
+            fail(f"unknown elevator loop {loop!r}; valid: {', '.join(i for i in LOOP_IDS if i != 'V1')}")
+        speeds, altitudes = parse_range(speed, "--speed"), parse_range(altitude, "--altitude")
+        if plot is not None:
+            if not plot.lower().endswith((".svg", ".png")):
+                fail(f"--plot file must end in .svg or .png, not {plot!r}")
+            if not Path(plot).resolve().parent.is_dir():
+                fail(f"--plot {plot!r}: no such folder {str(Path(plot).resolve().parent)!r}")
+        options = {"derivative_mode": derivative_mode, "inversion": inversion, "pch": pch,
+                   "lift_damping": lift_damping, "elevator_acceleration_lift": acc_lift,
+                   "nz1_thesis_denominator": nz1_denominator, "rd2_integrator_on": rd2_integrator}
+        try:
+            from ..analysis.envelope import envelope_map
+            from ..analysis.real_loop import analyse_real_loop
+            from ..plant.aircraft import F16
+            from ..sim.scenario import Scenario
+
+            if plant_surface not in ("multilinear", "smooth"):
+                fail(f"unknown --plant-surface {plant_surface!r}; valid: multilinear, smooth")
+            template = Scenario(loops=(loop, "V1") if velocity else (loop,), duration=1.0, gamma=math.radians(gamma),
+                                plant=F16(surface=plant_surface), **options)
+            recorded = options | {"plant_surface": plant_surface, "velocity": velocity}
+            if len(speeds) == 1 and len(altitudes) == 1:
+                from dataclasses import replace
+
+                rl = None
+                emap = envelope_map(template, speeds, altitudes, options=recorded)
+                if emap.points[0].trimmed:
+                    rl = analyse_real_loop(replace(template, speed=speeds[0], altitude=altitudes[0]))
+            else:
+                rl = None
+                emap = envelope_map(template, speeds, altitudes, jobs=jobs, options=recorded)
+        except F16VerifyError as exc:
+            fail(str(exc))
+        if plot is not None:
+            from ..analysis.figures import envelope_figure
+
+            envelope_figure(emap, plot)
+        if as_json:
+            out = emap.as_dict()
+            if rl is not None:
+                out["linearisation"] = rl.as_dict()
+            typer.echo(json.dumps(_plain(out), allow_nan=False))
+            return
+        if len(emap.points) == 1:
+            p = emap.points[0]
+            if rl is None:
+                typer.echo(f"V = {p.speed:g} m/s, h = {p.altitude:g} m: not linearised: {p.reason}")
+            else:
+                _print_point(rl)
+        else:
+            _print_map(emap)
+        if plot is not None:
+            typer.echo(f"map figure written to {plot}")
+
+
+def _plain(value):
+    """JSON-ready data: numpy scalars as Python numbers, a non-finite float as null."""
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
