@@ -490,3 +490,118 @@ def designed_stability(case) -> ProcedureResult:
         tables.append({"title": f"{lid}: justification of the design", "columns": ["text"],
                        "rows": [[design["justification"]]]})
     return ProcedureResult(values=values, tables=tables, figures=figures)
+
+
+def _fmt_z(z: complex) -> str:
+    return f"{z.real:.4g}" + (f" ± {abs(z.imag):.4g}j" if abs(z.imag) > 0 else "")
+
+
+def _speed_ranges(emap, altitude_index: int, test) -> str:
+    """The speed intervals of one grid row whose points pass ``test``, e.g. '130-200 m/s'."""
+    n = len(emap.speeds)
+    row = emap.points[altitude_index * n:(altitude_index + 1) * n]
+    runs, start = [], None
+    for i, p in enumerate(row + [None]):
+        ok = p is not None and p.trimmed and test(p)
+        if ok and start is None:
+            start = i
+        if not ok and start is not None:
+            a, b = row[start].speed, row[i - 1].speed
+            runs.append(f"{a:g} m/s" if a == b else f"{a:g}-{b:g} m/s")
+            start = None
+    return ", ".join(runs) or "none"
+
+
+@procedure
+def envelope_clearance(case) -> ProcedureResult:
+    """The real closed loop at the case trim point and over the envelope (EXT-09, EXT-10).
+
+    At the trim point of ``[setup.closed_loop]`` (A-08 unless given): the linearised real loop
+    (:mod:`f16verify.analysis.real_loop`) -- modes with participation and owning loop, the
+    ideal-inversion poles of every flown loop paired with the real ones, margins at the actuator
+    commands beside the ideal model's at its actuator input.  Over ``[setup.grid]``: the envelope
+    map (:mod:`f16verify.analysis.envelope`), its figure and, per altitude, where the loop is
+    stable.
+    """
+    from ..analysis.envelope import envelope_map
+    from ..analysis.figures import plot_envelope
+    from ..analysis.real_loop import analyse_real_loop, mode_owner
+    from .plots import style, to_svg
+
+    setup = case.runs[0].scenario
+    sc = setup.closed_loop
+    rl = analyse_real_loop(sc)
+    emap = envelope_map(sc, setup.speeds or np.linspace(100.0, 200.0, 11),
+                        setup.altitudes or np.linspace(0.0, 12000.0, 7))
+    counts = emap.counts()
+    trimmed = max(counts["trimmed"], 1)
+    fast_stable = sum(bool(p.trimmed and (p.stable or p.slowly_unstable)) for p in emap.points)
+    el, th = rl.margins.get("elevator"), rl.margins.get("throttle")
+    ideal_ok = all(bool(np.all(c.poles.real < 0)) for c in rl.ideal)
+    shift = max((float(np.max(c.distance / np.maximum(np.abs(c.poles), 1e-9))) for c in rl.ideal if c.poles.size),
+                default=0.0)
+    values = {
+        "trim_stable": rl.stable, "trim_slowly_unstable": rl.slowly_unstable,
+        "trim_fast_stable": rl.stable or rl.slowly_unstable,
+        "trim_max_real": float(rl.least_stable.eigenvalue.real), "trim_least_damping": float(rl.least_damping),
+        "trim_equilibrium_residual": float(rl.jac.residual),
+        "ideal_stable": ideal_ok, "ideal_to_real_max_relative_shift": shift,
+        "trimmed_points": counts["trimmed"], "grid_points": counts["points"],
+        "stable_fraction": counts["stable"] / trimmed, "fast_stable_fraction": fast_stable / trimmed,
+        "gamma_compliant_fraction": counts["gamma_compliant"] / trimmed,
+    }
+    if el is not None:
+        values.update({"trim_disk_margin_elevator": el.disk_margin, "trim_phase_margin_elevator": el.phase_margin_deg,
+                       "trim_gain_margin_elevator_abs": abs(el.gain_margin_db),
+                       "trim_delay_margin_elevator": el.delay_margin_s})
+    if th is not None:
+        values["trim_disk_margin_throttle"] = th.disk_margin
+    inner = [c for c in rl.ideal if c.loop == (sc.chain[-1] if sc.chain else None)]
+    if inner:  # the ideal model of the loop that commands the elevator, broken at its actuator input
+        values["ideal_disk_margin_elevator"] = inner[0].margins.disk_margin
+    tp = rl.jac.trim
+    at = f"V = {tp.speed:g} m/s, h = {tp.altitude:g} m, gamma = {math.degrees(tp.gamma):g} deg"
+    tables = [{
+        "title": f"Real closed loop {' + '.join(sc.slot_of)} linearised at {at} (equilibrium residual "
+                 f"{rl.jac.residual:.1e}): every mode, the states it lives in and the loop it belongs to",
+        "columns": ["eigenvalue [1/s]", "kind", "damping", "wn [rad/s]", "lives in (participation)", "loop"],
+        "rows": [[_fmt_z(m.eigenvalue), m.kind + (f" (doubles in {m.time_to_double:.3g} s)" if m.kind == "unstable"
+                                                  else ""),
+                  f"{m.zeta:.3f}", f"{m.wn:.4g}", m.lives_in, mode_owner(m, sc) or "internal"] for m in rl.modes]}]
+    rows = []
+    for c in rl.ideal:
+        for p, q, d in zip(c.poles, c.paired, c.distance):
+            if p.imag >= 0:
+                rows.append([c.loop, c.situation, _fmt_z(p), _fmt_z(q), f"{d:.3g}"])
+    tables.append({"title": "Ideal inversion (thesis §4.2: plant, inversion and model cancel) against the real loop: "
+                            "each ideal pole and its nearest real-loop pole (one-to-one)",
+                   "columns": ["loop", "ideal situation", "ideal pole [1/s]", "real-loop pole [1/s]", "distance [1/s]"],
+                   "rows": rows})
+    mrows = []
+    for name, m in [(f"real loop, {ch} command", m) for ch, m in rl.margins.items()] + \
+                   [(f"ideal {c.loop}, actuator input", c.margins) for c in rl.ideal]:
+        mrows.append([name, f"{m.gain_margin_db:.2f}", f"{m.phase_margin_deg:.1f}", f"{m.delay_margin_s:.3g}",
+                      f"{m.disk_margin:.3f} at {m.disk_margin_omega:.3g} rad/s",
+                      f"±{m.disk_gain_margin_db:.2f} dB / ±{m.disk_phase_margin_deg:.1f} deg",
+                      "yes" if m.closed_loop_stable else "NO (no guarantee)"])
+    tables.append({"title": "Loop-at-a-time margins at the actuator (the other actuator loop closed), 0.01-1000 rad/s",
+                   "columns": ["where the loop is broken", "gain margin [dB]", "phase margin [deg]",
+                               "delay margin [s]", "disk margin", "disk gain / phase", "closed loop stable"],
+                   "rows": mrows})
+    regions = []
+    for i in range(len(emap.altitudes) - 1, -1, -1):
+        regions.append([f"{emap.altitudes[i]:g}", _speed_ranges(emap, i, lambda p: p.stable),
+                        _speed_ranges(emap, i, lambda p: p.slowly_unstable),
+                        _speed_ranges(emap, i, lambda p: not p.stable and not p.slowly_unstable),
+                        _speed_ranges(emap, i, lambda p: True)])
+    tables.append({"title": f"Where the real loop holds over the envelope ({counts['trimmed']} of {counts['points']} grid "
+                            f"points trim; Γ per loop: {', '.join(f'{k} {r}' for k, r in emap.regions.items())})",
+                   "columns": ["altitude [m]", "stable", "only slowly unstable (doubling > 55 s)", "unstable",
+                               "trimmed"], "rows": regions})
+    with style():
+        svg = to_svg(plot_envelope(emap))
+    figures = [(f"envelope_{'_'.join(sc.slot_of)}", svg,
+                f"Real closed loop {' + '.join(sc.slot_of)} over speed x altitude: least damping (left) and disk margin "
+                f"at the elevator command (right); crosses: unstable, pluses: only slowly unstable, rings: stable but a "
+                f"mode outside its loop's Γ; hatched: no trim or outside the envelope; star: A-08.")]
+    return ProcedureResult(values=values, tables=tables, figures=figures)

@@ -12,7 +12,7 @@ inversion  :class:`~f16verify.sim.scenario.InversionScenario` loop, nu, sample_t
                                                            elevator_rate
 actuator   :class:`~f16verify.sim.scenario.ActuatorTest`   actuator, amplitude, unit,
                                                            initial, t_step, duration, dt
-analysis   :class:`AnalysisSetup`                          procedure, loops
+analysis   :class:`AnalysisSetup`                          procedure, loops, closed_loop, grid
 ========== =============================================== ================================
 
 Model keys of simulation and inversion runs: speed [m/s], altitude [m], gamma_deg [deg],
@@ -46,8 +46,11 @@ SETUP_KEYS = {
                   "elevator_rate": str},
     "actuator": {"actuator": str, "amplitude": float, "unit": str, "initial": float, "t_step": float,
                  "duration": float, "dt": float},
-    "analysis": {"procedure": str, "loops": list},
+    "analysis": {"procedure": str, "loops": list, "closed_loop": dict, "grid": dict},
 }
+# analysis keys that only the procedures named here read (any other procedure rejects them)
+CLOSED_LOOP_PROCEDURES = ("envelope_clearance",)
+GRID_KEYS = {"speeds": list, "altitudes": list}
 REQUIRED_SETUP = {"simulation": ("loops", "duration"), "inversion": ("loop", "nu", "sample_time", "duration"),
                   "actuator": ("amplitude", "duration"), "analysis": ("procedure",)}
 SIGNAL_EXTRA = {"unit": str, "relative": bool}
@@ -59,9 +62,20 @@ class AnalysisSetup:
 
     procedure: str
     loops: tuple[str, ...] = ()
+    closed_loop: Scenario | None = None  # the loop set and options of a real-loop procedure
+    speeds: tuple[float, ...] = ()  # m/s, the grid of an envelope map
+    altitudes: tuple[float, ...] = ()  # m
 
     def describe(self, every_field: bool = False) -> dict[str, Any]:
-        return {"procedure": self.procedure, **({"loops": list(self.loops)} if self.loops or every_field else {})}
+        out = {"procedure": self.procedure, **({"loops": list(self.loops)} if self.loops or every_field else {})}
+        if self.closed_loop is not None:
+            out["closed loop"] = " + ".join(self.closed_loop.slot_of)
+            out.update({k: v for k, v in self.closed_loop.describe(every_field).items()
+                        if k not in ("loops", "duration [s]", "dt [s]", "substeps", "trim_point")})
+        if self.speeds:
+            out["grid speeds [m/s]"] = f"{self.speeds[0]:g} .. {self.speeds[-1]:g} ({len(self.speeds)})"
+            out["grid altitudes [m]"] = f"{self.altitudes[0]:g} .. {self.altitudes[-1]:g} ({len(self.altitudes)})"
+        return out
 
 
 def build_signal(ctx: Ctx, where: str, table: dict) -> tuple[S.Signal, bool]:
@@ -184,6 +198,18 @@ def _command_envelope(ctx: Ctx, where: str, scenario: Scenario) -> None:
                                          f"envelope [{E.MACH[0]:g}, {E.MACH[1]:g}]")
 
 
+def _grid(ctx: Ctx, where: str, value: Any) -> tuple[float, ...]:
+    """[start, stop, count] as evenly spaced values (both ends included)."""
+    if (not isinstance(value, list) or len(value) != 3 or isinstance(value[2], bool)
+            or not isinstance(value[2], int) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                       and math.isfinite(v) for v in value)):
+        raise ctx.error(where, f"expected [start, stop, count], got {value!r}")
+    start, stop, count = float(value[0]), float(value[1]), value[2]
+    if not 1 <= count <= 200 or (count == 1 and start != stop):
+        raise ctx.error(where, f"count {count} must be 1..200 (1 only with start = stop)")
+    return tuple(start + (stop - start) * i / max(count - 1, 1) for i in range(count))
+
+
 def build_setup(ctx: Ctx, kind: str, where: str, setup: dict):
     """The run object of one (merged) setup table of a case of ``kind``."""
     t = check_keys(ctx, where, setup, SETUP_KEYS[kind])
@@ -213,7 +239,25 @@ def build_setup(ctx: Ctx, kind: str, where: str, setup: dict):
             raise ctx.error(f"{where}.procedure", f"unknown procedure {t['procedure']!r}; valid: "
                                                   f"{', '.join(sorted(PROCEDURES))}")
         loops = tuple(_loop_id(ctx, f"{where}.loops[{i}]", lid) for i, lid in enumerate(t.get("loops", [])))
-        return AnalysisSetup(t["procedure"], loops)
+        extra = [k for k in ("closed_loop", "grid") if k in t]
+        if extra and t["procedure"] not in CLOSED_LOOP_PROCEDURES:
+            raise ctx.error(f"{where}.{extra[0]}", f"only the procedures {', '.join(CLOSED_LOOP_PROCEDURES)} read it")
+        if t["procedure"] in CLOSED_LOOP_PROCEDURES and "closed_loop" not in t:
+            raise ctx.error(f"{where}.closed_loop", f"procedure {t['procedure']} needs the loop set: "
+                                                    "closed_loop = { loops = [...], options ... }")
+        closed = None
+        if "closed_loop" in t:
+            cl = check_keys(ctx, f"{where}.closed_loop", dict(t["closed_loop"]),
+                            {k: v for k, v in SETUP_KEYS["simulation"].items() if k not in ("duration", "commands")})
+            if "loops" not in cl:
+                raise ctx.error(f"{where}.closed_loop.loops", "missing required key")
+            closed = Scenario(**(_simulation_fields(ctx, f"{where}.closed_loop", cl) | {"duration": 1.0}))
+        speeds, altitudes = (), ()
+        if "grid" in t:
+            g = check_keys(ctx, f"{where}.grid", dict(t["grid"]), GRID_KEYS)
+            speeds = _grid(ctx, f"{where}.grid.speeds", g.get("speeds", [100.0, 200.0, 11]))
+            altitudes = _grid(ctx, f"{where}.grid.altitudes", g.get("altitudes", [0.0, 12000.0, 7]))
+        return AnalysisSetup(t["procedure"], loops, closed, speeds, altitudes)
     except CaseError:
         raise
     except F16VerifyError as exc:  # the run object's own validation (UsageError, EnvelopeError)
