@@ -131,6 +131,35 @@ def test_law_options_change_exactly_their_term(name):
     assert miss == pytest.approx(q0["L_eta"] * ETA_DDOT / (m * v), rel=1e-8)
 
 
+@pytest.mark.parametrize("lift_damping", [False, True])
+@pytest.mark.parametrize("name", ["climb", "descent"])
+def test_elevator_rate_lift_off_drops_exactly_L_eta_eta_dot(name, lift_damping):
+    """Option elevator_rate_lift off: the alpha2, gamma2 and nz1 laws (3.58), (3.66), (3.77) miss
+    exactly the direct elevator lift L_eta eta' (in m V alpha'', m V gamma'', m g n_z'); every other
+    law and nu_hat are unchanged."""
+    x, u, eta_dot = STATES[name]
+    assert eta_dot != 0.0
+    on = F16().with_constants(lift_damping=lift_damping)
+    off = F16().with_constants(lift_damping=lift_damping, elevator_rate_lift=False)
+    q, q0 = on.quantities(x, u, eta_dot, "gradient"), off.quantities(x, u, eta_dot, "gradient")
+    c = on.constants
+    m, g, v = c.mass, c.g, x[0]
+    direct = q["L_eta"] * eta_dot
+    assert abs(direct) > 1.0  # N/s: the term is not negligible at these states
+    cq = 1.0 - q["L_q"] / (m * v)
+    miss_alpha = q["alpha_ddot"] + cq * (law("alpha2", q0, off) - q["q_dot"]) - NU
+    # Sum Fz' holds -L_eta eta' (3.53): alpha'' = Sum Fz'/(m V) + ... loses it, gamma'' and n_z' gain it
+    assert miss_alpha == pytest.approx(-direct / (m * v), rel=1e-8)
+    miss_gamma = q["gamma_ddot"] + q["K_alpha"] * (law("gamma2", q0, off) - x[2]) / (m * v) - NU
+    assert miss_gamma == pytest.approx(direct / (m * v), rel=1e-8)
+    miss_nz = q["nz_dot"] + q["K_alpha"] * (law("nz1", q0, off) - x[2]) / (m * g) - NU
+    assert miss_nz == pytest.approx(direct / (m * g), rel=1e-8)
+    for lid in ("q1", "V1", "theta1", "theta2", "alpha1", "gamma1", "gamma3", "nz2"):
+        assert law(lid, q0, off) == law(lid, q, on), lid
+    for lid in CODE:
+        assert nu_hat(lid, q0, off) == nu_hat(lid, q, on), lid
+
+
 def test_unknown_loop_code_is_no_law():
     _, _, q, ac = setup("climb", "gradient")
     assert math.isnan(loop_law(len(CODE), NU, q, ac.params, 0.0, False))

@@ -181,3 +181,33 @@ def test_real_loop_metric_of_a_case_run():
         compute(ctx, "real_loop", "nz1", {"quantity": "bogus"})
     with pytest.raises(CaseError):
         compute(ctx, "real_loop", "nz1", {"quantity": "disk_margin", "channel": "rudder"})
+
+
+def test_nz1_elevator_mode_is_the_cancelled_direct_elevator_lift():
+    """nz1 (3.77) cancels L_eta eta' with the q command: through the a0 of the q1 reference model it
+    is a positive elevator-rate feedback into the elevator command.  The real loop then has an
+    unstable elevator mode that a faster actuator makes worse; dropping that one term from the law
+    (option elevator_rate_lift off) removes it, whatever the lift damping (beyond the thesis)."""
+    def loop(**kw):
+        return analyse_real_loop(Scenario(loops=("nz1", "V1"), duration=1.0, **kw), margins=False, ideal=False)
+
+    thesis = loop()
+    worst = thesis.least_stable
+    assert worst.kind == "unstable" and abs(worst.eigenvalue.imag) > 5.0
+    assert {n for n, _ in worst.participation[:2]} == {"eta", "eta_rate"}
+    fast = loop(elevator=replace(ELEVATOR, w0=3.0 * ELEVATOR.w0))
+    assert fast.least_stable.eigenvalue.real > 10.0 * worst.eigenvalue.real
+    assert loop(lift_damping=True).least_stable.kind == "unstable"
+    for kw in ({}, {"lift_damping": True}):
+        assert loop(elevator_rate_lift=False, **kw).stable, kw
+
+
+def test_elevator_rate_lift_is_a_case_key():
+    from f16verify.verify.setups import build_setup
+    from f16verify.verify.toml_schema import Ctx
+
+    sc = build_setup(Ctx("x.toml"), "simulation", "setup", {"loops": ["nz1", "V1"], "duration": 1.0,
+                                                            "elevator_rate_lift": False})
+    plant, onboard = sc.models()
+    assert plant.constants.elevator_rate_lift and not onboard.constants.elevator_rate_lift
+    assert Scenario(loops=("nz1",), duration=1.0).models()[1].constants.elevator_rate_lift

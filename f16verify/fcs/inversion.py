@@ -51,14 +51,19 @@ def loop_law(code, nu, q, p, eta_ddot, nz1_thesis_denominator):
     if code == _ALPHA1:  # (3.50)
         return nu - q.sum_Fz / (m * v)
     two_l_sfz = q.V_dot / v * (2.0 * q.L + q.sum_Fz)
-    eta_term = q.eta_dot * q.L_eta
+    # direct elevator lift L_eta eta' of (3.58), (3.66), (3.77); the on-board option
+    # elevator_rate_lift off neglects it in these laws (an ablation, beyond the thesis)
+    eta_term = q.eta_dot * q.L_eta if p.elevator_rate_lift else 0.0
     # lift damping L_q q' (zero unless the on-board option keeps it): the q-dot of the
     # measurement in the q-commanding laws, an unknown on both sides in alpha2
     damp = q.L_q * q.q_dot
     if code == _ALPHA2:
         if p.lift_damping:  # alpha'' = c q' + rest, c = 1 - L_q/(mV)
             c = 1.0 - q.L_q / (m * v)
-            return (nu - (q.alpha_ddot - c * q.q_dot)) / c
+            rest = q.alpha_ddot - c * q.q_dot  # holds -L_eta eta'/(mV) through Sum Fz' (3.53)
+            if not p.elevator_rate_lift:
+                rest += q.eta_dot * q.L_eta / (m * v)
+            return (nu - rest) / c
         # (3.58), R-09
         return nu + (q.alpha_dot * q.K_alpha + two_l_sfz + eta_term
                      + q.gamma_dot * m * g * math.sin(gam)) / (m * v)

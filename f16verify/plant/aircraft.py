@@ -45,6 +45,7 @@ class AircraftParams(NamedTuple):
     use_eta_el: bool
     lift_damping: bool
     elevator_acceleration_lift: bool
+    elevator_rate_lift: bool
 
 
 # The quantity record written by ``evaluate`` (the "sensor block" of Fig. 35), SI and rad; the
@@ -95,6 +96,12 @@ class AircraftConstants:
     # tail lift, about +9.4 rad/s at A-08): the elevator then diverges whatever the quality of
     # the table derivatives.
     elevator_acceleration_lift: bool = True
+    # on-board option of the alpha RD-2, gamma RD-2 and n_z RD-1 laws (3.58), (3.66), (3.77):
+    # cancel the direct elevator lift L_eta eta' in the law (thesis, default) or neglect it there
+    # (beyond the thesis, an ablation; nu_hat keeps it).  Cancelling it feeds the measured
+    # elevator rate back into the elevator command through the q1 reference model (n_z RD-1,
+    # gamma RD-2): with the Table 1 actuator the real loop has an unstable elevator mode.
+    elevator_rate_lift: bool = True
 
     @property
     def cg_arm(self) -> float:
@@ -106,7 +113,8 @@ class AircraftConstants:
         """The kernel record of these constants."""
         return AircraftParams(float(self.mass), float(self.wing_area), float(self.chord), float(self.iyy),
                               float(self.cg_arm), float(self.z_tp), float(self.g), bool(self.use_eta_el),
-                              bool(self.lift_damping), bool(self.elevator_acceleration_lift))
+                              bool(self.lift_damping), bool(self.elevator_acceleration_lift),
+                              bool(self.elevator_rate_lift))
 
 
 @njit
@@ -248,7 +256,7 @@ class F16:
         Aerodynamic data (Sonneveldt's by default, A-05).
     constants : AircraftConstants
         App. B data (Table 12, SI) and the A-01/A-03 assumptions; the on-board options
-        ``lift_damping`` and ``elevator_acceleration_lift`` ride along (beyond the thesis).
+        ``lift_damping``, ``elevator_acceleration_lift`` and ``elevator_rate_lift`` ride along (beyond the thesis).
     surface : {"multilinear", "smooth"}
         The interpolant of the tables this aircraft *flies* (plant role, trim,
         :meth:`derivatives`, :meth:`coefficients`, :meth:`quantities` without derivatives):

@@ -233,7 +233,7 @@ def inversion_test(loop_id: str, nu: Signal, **options: Any) -> SimulationResult
         Fields of :class:`~f16verify.sim.scenario.InversionScenario`: ``sample_time`` [s] and
         ``duration`` [s] (required), ``inversion`` (allocation | analytical, q-dot loops only),
         ``derivative_mode``, ``speed``, ``altitude``, ``elevator_rate``, ``plant``, ``onboard``,
-        ``lift_damping``, ``elevator_acceleration_lift``.
+        ``lift_damping``, ``elevator_acceleration_lift``, ``elevator_rate_lift``.
 
     Returns
     -------

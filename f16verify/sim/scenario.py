@@ -139,6 +139,9 @@ class ModelSetup:
         Beyond the thesis: the on-board derivative chain keeps L_q q' (neglected by R-10).
     elevator_acceleration_lift : bool
         False (beyond the thesis): the gamma3/nz2 laws neglect L_eta eta'' of (3.69).
+    elevator_rate_lift : bool
+        False (beyond the thesis, an ablation): the alpha2, gamma2 and nz1 laws neglect the
+        direct elevator lift L_eta eta' of (3.58), (3.66), (3.77) (nu_hat keeps it).
     """
 
     speed: float = A08.speed
@@ -150,6 +153,7 @@ class ModelSetup:
     inversion: str = "allocation"
     lift_damping: bool = False
     elevator_acceleration_lift: bool = True
+    elevator_rate_lift: bool = True
 
     def __post_init__(self):
         for name in ("speed", "altitude", "gamma"):
@@ -166,6 +170,7 @@ class ModelSetup:
                 raise UsageError(f"{name} must be an F16 model, not {type(value).__name__}")
         _flag("lift_damping", self.lift_damping)
         _flag("elevator_acceleration_lift", self.elevator_acceleration_lift)
+        _flag("elevator_rate_lift", self.elevator_rate_lift)
 
     @property
     def condition(self) -> FlightCondition:
@@ -180,6 +185,8 @@ class ModelSetup:
             changes["lift_damping"] = True
         if not self.elevator_acceleration_lift:
             changes["elevator_acceleration_lift"] = False
+        if not self.elevator_rate_lift:
+            changes["elevator_rate_lift"] = False
         return self.plant, onboard.with_constants(**changes) if changes else onboard
 
     def describe(self, every_field: bool = False) -> dict[str, Any]:

@@ -134,7 +134,7 @@ def simulate(loops: Sequence[str] | str, commands: Mapping[str, Signal | Command
         ``dt``, ``substeps``, ``speed``, ``altitude``, ``gamma``, ``pch``, ``derivative_mode``,
         ``inversion``, ``rd2_integrator_on``, ``nz1_thesis_denominator``, ``gains``,
         ``reference_models``, ``plant``, ``onboard``, ``elevator``, ``throttle``,
-        ``lift_damping``, ``elevator_acceleration_lift``, ``trim_point``.
+        ``lift_damping``, ``elevator_acceleration_lift``, ``elevator_rate_lift``, ``trim_point``.
 
     Returns
     -------

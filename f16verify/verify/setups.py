@@ -16,7 +16,8 @@ analysis   :class:`AnalysisSetup`                          procedure, loops
 ========== =============================================== ================================
 
 Model keys of simulation and inversion runs: speed [m/s], altitude [m], gamma_deg [deg],
-derivative_mode, inversion, lift_damping, elevator_acceleration_lift, plant_surface.  Every
+derivative_mode, inversion, lift_damping, elevator_acceleration_lift, elevator_rate_lift,
+plant_surface.  Every
 key maps to one field of the run object, whose defaults apply to keys not given; signals
 carry a ``unit`` and are converted to SI / rad here.  A problem is one
 :class:`~f16verify.errors.CaseError` line naming file, key and problem.
@@ -37,7 +38,8 @@ from .toml_schema import Ctx, check_keys, typecheck
 from .units import factor
 
 MODEL_KEYS = {"speed": float, "altitude": float, "gamma_deg": float, "derivative_mode": str, "inversion": str,
-              "lift_damping": bool, "elevator_acceleration_lift": bool, "plant_surface": str}
+              "lift_damping": bool, "elevator_acceleration_lift": bool,
+              "elevator_rate_lift": bool, "plant_surface": str}
 SETUP_KEYS = {
     "simulation": {**MODEL_KEYS, "loops": list, "duration": float, "dt": float, "substeps": int, "commands": dict,
                    "pch": object, "gains": dict, "reference_models": dict, "rd2_integrator_on": str,
@@ -98,7 +100,7 @@ def _loop_id(ctx: Ctx, where: str, lid: Any) -> str:
 
 def _model_fields(ctx: Ctx, where: str, t: dict) -> dict:
     out = {k: t[k] for k in ("speed", "altitude", "derivative_mode", "inversion", "lift_damping",
-                             "elevator_acceleration_lift") if k in t}
+                             "elevator_acceleration_lift", "elevator_rate_lift") if k in t}
     if "gamma_deg" in t:
         out["gamma"] = math.radians(t["gamma_deg"])
     if "plant_surface" in t:
