@@ -1,7 +1,7 @@
 """The walls between the sub-packages, read from the import statements of every module.
 
 Layering (README, Layout): ``cli -> report -> (results document) <- verify -> sim -> fcs -> plant``
-and ``verify -> analysis -> fcs, plant``; ``schema``, ``registers`` and ``errors`` sit at the bottom.
+and ``verify -> analysis -> sim, fcs, plant``; ``schema``, ``registers`` and ``errors`` sit at the bottom.
 Every ``import`` and ``from ... import`` counts, at module level or inside a function, absolute or
 relative: an import in a function is a dependency too, it only runs later.
 """

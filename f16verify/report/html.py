@@ -139,7 +139,8 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
 
     return {
         "doc": doc, "summary": doc["summary"], "tool": doc["tool"], "env": doc["environment"],
-        "case_views": case_views, "case_anchor": case_anchor, "req_anchor": req_anchor,
+        "case_views": case_views, "section_summaries": doc.get("section_summaries") or {},
+        "case_anchor": case_anchor, "req_anchor": req_anchor,
         "finding_anchor": finding_anchor, "groups": groups, "req_counts": req_counts,
         "not_completed": [c for c in cases if c.get("status") != "completed"],
         "issues": issues, "lookup": lookup, "used_by": used_by, "cited_by": cited_by,

@@ -22,6 +22,7 @@ from ..plant.atmosphere import G0, N_TR, R_AIR, atmosphere, isa
 from ..plant.trim import A08, trim, trim_nz
 
 PROCEDURES: dict[str, Callable] = {}
+AC_G = F16().constants.g  # m/s^2
 
 
 @dataclass
@@ -523,9 +524,9 @@ def envelope_clearance(case) -> ProcedureResult:
     map (:mod:`f16verify.analysis.envelope`), its figure and, per altitude, where the loop is
     stable.
     """
-    from ..analysis.envelope import envelope_map
+    from ..analysis.envelope import design_region, envelope_map
     from ..analysis.figures import plot_envelope
-    from ..analysis.real_loop import analyse_real_loop, mode_owner
+    from ..analysis.real_loop import analyse_real_loop, design_compliance, mode_owner
     from .plots import style, to_svg
 
     setup = case.runs[0].scenario
@@ -545,13 +546,15 @@ def envelope_clearance(case) -> ProcedureResult:
         "trim_fast_stable": rl.stable or rl.slowly_unstable,
         "trim_max_real": float(rl.least_stable.eigenvalue.real), "trim_least_damping": float(rl.least_damping),
         "trim_equilibrium_residual": float(rl.jac.residual),
+        "trim_gamma_compliant": not design_compliance(rl, {lid: design_region(lid) for lid in sc.slot_of}),
         "ideal_stable": ideal_ok, "ideal_to_real_max_relative_shift": shift,
         "trimmed_points": counts["trimmed"], "grid_points": counts["points"],
         "stable_fraction": counts["stable"] / trimmed, "fast_stable_fraction": fast_stable / trimmed,
         "gamma_compliant_fraction": counts["gamma_compliant"] / trimmed,
     }
     if el is not None:
-        values.update({"trim_disk_margin_elevator": el.disk_margin, "trim_phase_margin_elevator": el.phase_margin_deg,
+        values.update({"trim_disk_margin_elevator": el.disk_margin, "trim_disk_margin_elevator_omega": el.disk_margin_omega,
+                       "trim_phase_margin_elevator": math.radians(el.phase_margin_deg),  # SI: a check shows it in deg
                        "trim_gain_margin_elevator_abs": abs(el.gain_margin_db),
                        "trim_delay_margin_elevator": el.delay_margin_s})
     if th is not None:
@@ -560,6 +563,8 @@ def envelope_clearance(case) -> ProcedureResult:
     if inner:  # the ideal model of the loop that commands the elevator, broken at its actuator input
         values["ideal_disk_margin_elevator"] = inner[0].margins.disk_margin
     tp = rl.jac.trim
+    # the growth rate of the height mode when alpha and V are held: gamma' = g tan(alpha) / V gamma (beyond the thesis)
+    values["height_mode_growth_estimate"] = AC_G * math.tan(tp.alpha) / (2.0 * tp.speed)
     at = f"V = {tp.speed:g} m/s, h = {tp.altitude:g} m, gamma = {math.degrees(tp.gamma):g} deg"
     tables = [{
         "title": f"Real closed loop {' + '.join(sc.slot_of)} linearised at {at} (equilibrium residual "

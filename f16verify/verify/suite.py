@@ -116,7 +116,15 @@ def build_document(cases: list[dict], started: _dt.datetime, wall_time: float) -
     return {"schema": SCHEMA, **stamp, "started": started.isoformat(timespec="seconds"),
             "wall_time_s": round(wall_time, 3), "summary": aggregate.summary(cases),
             "requirements": aggregate.requirement_table(cases, requirements()), "cases": cases,
-            "findings": _findings(cases)}
+            "findings": _findings(cases), "section_summaries": _section_summaries(cases)}
+
+
+def _section_summaries(cases: list[dict]) -> dict:
+    """Tables shown at the head of a report section (section title -> table)."""
+    from .clearance import SECTION, clearance_summary
+
+    table = clearance_summary(cases)
+    return {SECTION: table} if table else {}
 
 
 def default_jobs() -> int:
