@@ -42,6 +42,31 @@ class Mutant:
 
 
 MUTANTS = [
+    # --- the linearised real closed loop (sim/linearise.py, analysis/real_loop.py, analysis/margins.py)
+    Mutant("LIN-difference", "f16verify/sim/linearise.py", "jac[i, j] = (fp[i] - fm[i]) / (2.0 * h)",
+           "jac[i, j] = (fp[i] - fm[i]) / h", "central difference without its factor 1/2"),
+    Mutant("LIN-broken-command", "f16verify/sim/linearise.py",
+           "dx[K.I_ETA], dx[K.I_ETA_RATE] = actuator_derivative(eta, xs[K.I_ETA_RATE], u[0], m.elevator)",
+           "dx[K.I_ETA], dx[K.I_ETA_RATE] = actuator_derivative(eta, xs[K.I_ETA_RATE], eta_cmd, m.elevator)",
+           "the elevator actuator driven by the controller, not by the broken-loop input"),
+    Mutant("LIN-algebraic-sign", "f16verify/analysis/real_loop.py",
+           "    m = np.linalg.solve(np.eye(2) - j.D_u[:2], np.eye(2))\n    return j.A",
+           "    m = np.linalg.solve(np.eye(2) + j.D_u[:2], np.eye(2))\n    return j.A",
+           "sign of the elevator-acceleration feedthrough when the loop is closed"),
+    Mutant("LIN-open-loop", "f16verify/analysis/real_loop.py", "return j.A + j.B_u @ m @ j.C[:2], j.B_r",
+           "return j.A + 0.0 * j.B_u @ m @ j.C[:2], j.B_r", "the loop left open at the actuators"),
+    Mutant("LIN-broken-sign", "f16verify/analysis/real_loop.py", "return control.ss(a, -b[:, None], c[None, :], [[-d]]",
+           "return control.ss(a, b[:, None], c[None, :], [[-d]]", "sign of the loop transfer at the actuator"),
+    Mutant("LIN-participation", "f16verify/analysis/real_loop.py", "p = np.abs(v[:, i] * w[i, :])",
+           "p = np.abs(v[:, i])", "participation from the right eigenvector only"),
+    Mutant("MAR-phase", "f16verify/analysis/margins.py",
+           "pm = 180.0 + math.degrees(np.angle(frequency_response(A, B, C, D, [w])[0]))",
+           "pm = 180.0 - math.degrees(np.angle(frequency_response(A, B, C, D, [w])[0]))", "sign of the phase margin"),
+    Mutant("MAR-delay", "f16verify/analysis/margins.py", "delays = [math.radians(c.margin) / c.omega",
+           "delays = [c.margin / c.omega", "delay margin from degrees, not radians"),
+    Mutant("MAR-disk", "f16verify/analysis/margins.py",
+           "alpha = 2.0 * np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)",
+           "alpha = np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)", "disk margin without its factor 2"),
     # --- plant: equations of motion and outputs (2.17)-(2.41)
     Mutant("EOM-gravity-x", "f16verify/plant/aircraft.py", "sfx = -D + thrust * ca - m * g * sg",
            "sfx = -D + thrust * ca + m * g * sg", "sign of m g sin(gamma) in the x force sum (2.17)"),

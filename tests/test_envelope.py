@@ -84,6 +84,9 @@ def test_cli_envelope_map_point_and_bad_input(tmp_path):
     r = runner.invoke(app, ["envelope", "--loop", "nz1", "--speed", "150", "--altitude", "5000", "--json"])
     lin = json.loads(r.stdout)["linearisation"]
     assert lin["stable"] is False and lin["least_stable"]["kind"] == "unstable"
+    r = runner.invoke(app, ["envelope", "--loop", "nz1", "--speed", "150", "--altitude", "5000",
+                            "--no-elevator-rate-lift", "--json"])
+    assert json.loads(r.stdout)["linearisation"]["stable"] is True  # the S5-5 counter-experiment
     r = runner.invoke(app, ["envelope", "--loop", "alpha2", "--speed", "300", "--altitude", "0"])
     assert r.exit_code == 0 and "not linearised" in r.stdout
     for args in (["--loop", "bogus"], ["--loop", "V1"], ["--loop", "q1", "--speed", "1:2"],

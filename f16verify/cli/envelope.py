@@ -120,6 +120,8 @@ def register(app: typer.Typer) -> None:
                                           help="keep L_q q' in the on-board derivative chain"),
         acc_lift: bool = typer.Option(True, "--elevator-acceleration-lift/--no-elevator-acceleration-lift",
                                       help="gamma3/nz2 laws invert L_eta eta'' (3.69)"),
+        rate_lift: bool = typer.Option(True, "--elevator-rate-lift/--no-elevator-rate-lift",
+                                       help="alpha2/gamma2/nz1 laws cancel L_eta eta' (3.58, 3.66, 3.77)"),
         nz1_denominator: bool = typer.Option(False, "--nz1-thesis-denominator",
                                              help="nz1 law with the printed K_alpha - T cos(alpha)"),
         rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 integrator on de (4.35) | e (Fig. 40)"),
@@ -144,6 +146,7 @@ def register(app: typer.Typer) -> None:
                 fail(f"--plot {plot!r}: no such folder {str(Path(plot).resolve().parent)!r}")
         options = {"derivative_mode": derivative_mode, "inversion": inversion, "pch": pch,
                    "lift_damping": lift_damping, "elevator_acceleration_lift": acc_lift,
+                   "elevator_rate_lift": rate_lift,
                    "nz1_thesis_denominator": nz1_denominator, "rd2_integrator_on": rd2_integrator}
         try:
             from ..analysis.envelope import envelope_map
