@@ -218,3 +218,28 @@ def test_elevator_rate_lift_is_a_case_key():
     plant, onboard = sc.models()
     assert plant.constants.elevator_rate_lift and not onboard.constants.elevator_rate_lift
     assert Scenario(loops=("nz1",), duration=1.0).models()[1].constants.elevator_rate_lift
+
+
+def test_elevator_w0_is_a_case_key():
+    """Case option elevator_w0 (an ablation): the Table 1 elevator with another natural frequency,
+    damping and limits kept; absent, the Table 1 elevator.  The lag of the elevator behind a moving
+    command (S5-1) scales with 1/w0: twice as fast, about half the lag."""
+    from f16verify.errors import CaseError
+    from f16verify.verify.setups import build_setup
+    from f16verify.verify.toml_schema import Ctx
+
+    base = {"loops": ["q1", "V1"], "duration": 3.0}
+    assert build_setup(Ctx("x.toml"), "simulation", "setup", base).elevator == ELEVATOR
+    sc = build_setup(Ctx("x.toml"), "simulation", "setup", base | {"elevator_w0": 40.0})
+    assert sc.elevator == replace(ELEVATOR, w0=40.0) and sc.throttle == THROTTLE
+    with pytest.raises(CaseError, match="elevator_w0"):
+        build_setup(Ctx("x.toml"), "simulation", "setup", base | {"elevator_w0": -1.0})
+
+    def lag(**kw):  # |eta_cmd - eta| at the end of a 2-s 15 deg/s pitch-rate pulse (alpha still building up)
+        r = fly(Scenario(loops=("q1", "V1"), duration=2.5, commands={"q1": Command(
+            signals.step(0.5, math.radians(15.0)))}, **kw))
+        return abs(r["de_cmd"][-1] - r["de"][-1])
+
+    slow, fast = lag(), lag(elevator=replace(ELEVATOR, w0=2.0 * ELEVATOR.w0))
+    assert slow > math.radians(0.2)
+    assert 0.3 < fast / slow < 0.7

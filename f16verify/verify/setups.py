@@ -7,7 +7,8 @@ simulation :class:`~f16verify.sim.scenario.Scenario`       loops, duration, dt, 
                                                            commands, pch, gains,
                                                            reference_models,
                                                            rd2_integrator_on,
-                                                           nz1_thesis_denominator
+                                                           nz1_thesis_denominator,
+                                                           elevator_w0 [rad/s]
 inversion  :class:`~f16verify.sim.scenario.InversionScenario` loop, nu, sample_time, duration,
                                                            elevator_rate
 actuator   :class:`~f16verify.sim.scenario.ActuatorTest`   actuator, amplitude, unit,
@@ -25,12 +26,13 @@ carry a ``unit`` and are converted to SI / rad here.  A problem is one
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from ..errors import CaseError, F16VerifyError, UsageError
 from ..fcs.loops import LOOP_IDS, ReferenceModel, loop
 from ..plant import envelope as E
+from ..plant.actuators import ELEVATOR
 from ..plant.aircraft import F16
 from ..sim import signals as S
 from ..sim.scenario import ActuatorTest, Command, InversionScenario, Scenario
@@ -43,7 +45,7 @@ MODEL_KEYS = {"speed": float, "altitude": float, "gamma_deg": float, "derivative
 SETUP_KEYS = {
     "simulation": {**MODEL_KEYS, "loops": list, "duration": float, "dt": float, "substeps": int, "commands": dict,
                    "pch": object, "gains": dict, "reference_models": dict, "rd2_integrator_on": str,
-                   "nz1_thesis_denominator": bool},
+                   "nz1_thesis_denominator": bool, "elevator_w0": float},
     "inversion": {**MODEL_KEYS, "loop": str, "nu": dict, "sample_time": float, "duration": float,
                   "elevator_rate": str},
     "actuator": {"actuator": str, "amplitude": float, "unit": str, "initial": float, "t_step": float,
@@ -130,6 +132,10 @@ def _simulation_fields(ctx: Ctx, where: str, t: dict) -> dict:
     out.update({k: t[k] for k in ("duration", "dt", "substeps", "rd2_integrator_on", "nz1_thesis_denominator")
                 if k in t})
     out["loops"] = tuple(_loop_id(ctx, f"{where}.loops[{i}]", lid) for i, lid in enumerate(t["loops"]))
+    if "elevator_w0" in t:  # an ablation: the Table 1 elevator with another natural frequency (limits kept)
+        if not (math.isfinite(t["elevator_w0"]) and t["elevator_w0"] > 0.0):
+            raise ctx.error(f"{where}.elevator_w0", f"expected a positive natural frequency in rad/s, got {t['elevator_w0']!r}")
+        out["elevator"] = replace(ELEVATOR, w0=float(t["elevator_w0"]))
     if "pch" in t:
         pch = t["pch"]
         if isinstance(pch, dict):
