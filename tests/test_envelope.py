@@ -35,7 +35,7 @@ def test_tiny_map_marks_cells_and_agrees_with_the_point_analysis(nz1_map):
     rl = analyse_real_loop(Scenario(loops=("nz1", "V1"), duration=1.0, speed=120.0, altitude=5000.0), ideal=False)
     assert p.max_real == pytest.approx(rl.least_stable.eigenvalue.real, rel=1e-12)
     assert p.disk_margin == pytest.approx(rl.margins["elevator"].disk_margin, rel=1e-12)
-    assert len(p.eigenvalues) == len(rl.modes)
+    assert len(p.eigenvalues) == len(rl.states)  # every eigenvalue of the kept states
     assert m.counts() == {"points": 6, "trimmed": 4, "stable": 2, "slowly_unstable": 0, "gamma_compliant": 2}
     d = json.loads(json.dumps(m.as_dict()))
     assert {"loop", "options", "points"} <= set(d) and d["loop"] == "nz1"

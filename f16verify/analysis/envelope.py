@@ -55,7 +55,7 @@ class EnvelopePoint:
     reason: str = ""  # why the cell is empty (outside the envelope, no trim, ...)
     stable: bool | None = None
     slowly_unstable: bool | None = None  # unstable only in modes doubling slower than 55 s
-    eigenvalues: list = field(default_factory=list)  # [[re, im], ...] one per pair
+    eigenvalues: list = field(default_factory=list)  # [[re, im], ...] every eigenvalue, conjugates included
     least_damping: float | None = None
     max_real: float | None = None  # 1/s, largest real part of the non-neutral modes
     least_stable: dict | None = None
@@ -131,7 +131,7 @@ def envelope_point(template: Scenario, speed: float, altitude: float) -> Envelop
     point.residual = rl.jac.residual
     point.stable = rl.stable
     point.slowly_unstable = rl.slowly_unstable
-    point.eigenvalues = [[m.eigenvalue.real, m.eigenvalue.imag] for m in rl.modes]
+    point.eigenvalues = [[z.real, z.imag] for z in rl.eigenvalues]
     point.least_damping = rl.least_damping
     ls = rl.least_stable
     point.max_real = ls.eigenvalue.real

@@ -120,7 +120,9 @@ class RealLoop:
 
     @property
     def eigenvalues(self) -> np.ndarray:
-        return np.array([m.eigenvalue for m in self.modes])
+        """Every eigenvalue of the kept states (both members of a complex pair), least stable first."""
+        return np.array([z for m in self.modes for z in ((m.eigenvalue,) if m.eigenvalue.imag == 0
+                                                         else (m.eigenvalue, m.eigenvalue.conjugate()))])
 
     @property
     def stable(self) -> bool:
@@ -185,7 +187,7 @@ class RealLoop:
                                                            "throttle": tp.throttle},
             "equilibrium_residual": self.jac.residual, "states": self.states, "stable": self.stable,
             "slowly_unstable": self.slowly_unstable,
-            "eigenvalues": [[m.eigenvalue.real, m.eigenvalue.imag] for m in self.modes],
+            "eigenvalues": [[z.real, z.imag] for z in self.eigenvalues],
             "least_damping": self.least_damping,
             "least_stable": ls.as_dict() | {"lives_in": ls.lives_in},
             "modes": [m.as_dict() for m in self.modes],
@@ -378,8 +380,7 @@ def analyse_real_loop(scenario: Scenario, *, margins: bool = True, ideal: bool =
         for ch in channels:
             out.margins[ch] = loop_margins(out.broken_at(ch), ch)
     if ideal:
-        real = np.array([ev for m in out.modes for ev in ((m.eigenvalue,) if m.eigenvalue.imag == 0
-                                                          else (m.eigenvalue, m.eigenvalue.conjugate()))])
+        real = out.eigenvalues
         for lid in scenario.slot_of:
             model = ideal_model(scenario, lid)
             p = ideal_poles(model)
