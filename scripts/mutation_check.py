@@ -42,6 +42,9 @@ class Mutant:
 
 
 MUTANTS = [
+    Mutant("SIM-shared-evaluation", "f16verify/sim/simulator.py",
+           "and plant.variant == onboard.variant and plant.surface_mode == surface)",
+           "or plant.variant == onboard.variant)", "one evaluation for plant and a different on-board model"),
     # --- the linearised real closed loop (sim/linearise.py, analysis/real_loop.py, analysis/margins.py)
     Mutant("LIN-difference", "f16verify/sim/linearise.py", "jac[i, j] = (fp[i] - fm[i]) / (2.0 * h)",
            "jac[i, j] = (fp[i] - fm[i]) / h", "central difference without its factor 1/2"),

@@ -131,3 +131,36 @@ def test_bad_arguments():
 def test_ideal_actuators_are_rejected_in_closed_loop():
     with pytest.raises(UsageError, match="ideal actuators"):
         simulate(["q1"], duration=1, elevator=ELEVATOR.with_ideal())
+
+
+def test_one_evaluation_serves_plant_and_onboard_model_only_when_they_agree():
+    """The on-board evaluation doubles as the plant's when both are the same aircraft, data and
+    value surface: bit-identical to evaluating the plant again, and never used otherwise."""
+    import numpy as np
+
+    from f16verify.fcs.controller import N_SLOTS, SLOT_LOG_DTYPE
+    from f16verify.plant import F16
+    from f16verify.sim import Command, Scenario, signals
+    from f16verify.sim import kernel as K
+    from f16verify.sim.simulator import prepare
+
+    sc = Scenario(loops=("alpha2", "V1"), duration=3.0, lift_damping=True,
+                  commands={"alpha2": Command(signals.step(0.5, 0.05))})
+    prep = prepare(sc)
+    assert prep.model.plant_is_onboard
+    n = sc.n_steps
+    cmds = np.zeros((n + 1, 3, N_SLOTS))
+    cmds[:, :, 0] = prep.trim_values["alpha2"] + 0.05
+    cmds[:, :, 2] = prep.trim_values["V1"]
+    logs = []
+    for model in (prep.model, prep.model._replace(plant_is_onboard=False)):
+        log, slog = np.zeros(n + 1, K.LOG_DTYPE), np.zeros((n + 1, N_SLOTS), SLOT_LOG_DTYPE)
+        K.run_closed_loop(prep.x0, n, sc.step, cmds, model, log, slog)
+        logs.append(log)
+    for name in K.LOG_DTYPE.names:
+        assert np.array_equal(logs[0][name], logs[1][name]), name
+    assert not prepare(Scenario(loops=("alpha2",), duration=1.0, derivative_mode="smooth")).model.plant_is_onboard
+    assert not prepare(Scenario(loops=("alpha2",), duration=1.0, plant=F16(surface="smooth"))).model.plant_is_onboard
+    assert prepare(Scenario(loops=("alpha2",), duration=1.0, plant=F16(surface="smooth"),
+                            derivative_mode="smooth")).model.plant_is_onboard
+    assert not prepare(Scenario(loops=("alpha2",), duration=1.0, onboard=F16(variant="russell"))).model.plant_is_onboard

@@ -58,6 +58,7 @@ class ClosedLoop(NamedTuple):
     engine: EngineTables
     trim_elevator: float  # [rad] commanded while no loop commands the elevator
     trim_throttle: float  # commanded while no loop commands the throttle
+    plant_is_onboard: bool = False  # the plant's values are the on-board model's: one evaluation serves both
 
 
 class RunStatus(NamedTuple):
@@ -76,11 +77,20 @@ def _clamp(u, p):
 
 
 @njit
+def plant_record(m, qv_ob, qv_pl):
+    """The record holding the plant's quantities after :func:`closed_loop_derivative`."""
+    return qv_ob if m.plant_is_onboard else qv_pl
+
+
+@njit
 def closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
     """dX/dt of the whole closed loop ``m`` (:class:`ClosedLoop`) at state ``xs``.
 
     Returns ``(status, value, eta_cmd, dth_cmd, ok)``.  ``qv_ob``/``qv_pl``: quantity records of
-    the on-board model and the plant (scratch, filled here); ``slog``: the per-slot log records.
+    the on-board model and the plant (scratch, filled here; read the plant's through
+    :func:`plant_record`); ``slog``: the per-slot log records.  When the on-board model is the
+    plant itself (same aircraft, tables and value surface; ``m.plant_is_onboard``) its
+    evaluation -- the same values, the same code -- also serves as the plant's.
     """
     eta = _clamp(xs[I_ETA], m.elevator)
     dth = _clamp(xs[I_DTH], m.throttle)
@@ -99,11 +109,12 @@ def closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, 
     dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd, m.elevator)
     dx[I_DTH], dx[I_DTH_RATE] = actuator_derivative(dth, xs[I_DTH_RATE], dth_cmd, m.throttle)
     # (5) plant ("truth"): equations of motion (2.34)-(2.39)
-    st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, m.plant, m.plant_tables, m.engine, False, m.plant_surface,
-                          qv_pl)
-    if st != E.OK:
-        return st, bad, eta_cmd, dth_cmd, ok
-    AC.equations_of_motion(plant_x, qv_pl, dx)
+    if not m.plant_is_onboard:
+        st, bad = AC.evaluate(plant_x, eta, dth, eta_rate, m.plant, m.plant_tables, m.engine, False,
+                              m.plant_surface, qv_pl)
+        if st != E.OK:
+            return st, bad, eta_cmd, dth_cmd, ok
+    AC.equations_of_motion(plant_x, plant_record(m, qv_ob, qv_pl), dx)
     return E.OK, 0.0, eta_cmd, dth_cmd, ok
 
 
@@ -148,7 +159,7 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
                                                                slot_log[k], kk[0])
         if st != E.OK:
             return RunStatus(k - 1, st, bad, t, flags)
-        _log_row(log[k], t, xs, qv_pl, eta_cmd, dth_cmd, m, ok)
+        _log_row(log[k], t, xs, plant_record(m, qv_ob, qv_pl), eta_cmd, dth_cmd, m, ok)
         if not ok:
             flags += 1
         if k == n_steps:

@@ -61,7 +61,8 @@ def broken_loop_derivative(xs, r, u, m, qv_ob, qv_pl, y, slog, dx, out):
     dx[K.I_ETA], dx[K.I_ETA_RATE] = actuator_derivative(eta, xs[K.I_ETA_RATE], u[0], m.elevator)
     dx[K.I_DTH], dx[K.I_DTH_RATE] = actuator_derivative(dth, xs[K.I_DTH_RATE], u[1], m.throttle)
     out[0], out[1] = eta_cmd, dth_cmd
-    out[2], out[3] = qv_pl.gamma, qv_pl.nz
+    pl = K.plant_record(m, qv_ob, qv_pl)
+    out[2], out[3] = pl.gamma, pl.nz
     return E.OK
 
 

@@ -36,6 +36,18 @@ class Prepared(NamedTuple):
     trim_values: dict  # loop id -> trim value of its output (SI, rad)
 
 
+_LAW_FLAGS = ("lift_damping", "elevator_acceleration_lift", "elevator_rate_lift")  # on-board options of the laws only
+
+
+def same_values(plant, onboard, onboard_mode: int) -> bool:
+    """True when the on-board model evaluates the plant's own values: same constants (the law
+    options aside), same data variant and the same value surface (multilinear unless SMOOTH)."""
+    strip = {f: False for f in _LAW_FLAGS}
+    surface = A.SMOOTH if onboard_mode == A.SMOOTH else 0
+    return (plant.params._replace(**strip) == onboard.params._replace(**strip)
+            and plant.variant == onboard.variant and plant.surface_mode == surface)
+
+
 def prepare(scenario: Scenario) -> Prepared:
     """The :class:`~f16verify.sim.kernel.ClosedLoop` record and the trimmed initial state of ``scenario``.
 
@@ -49,7 +61,7 @@ def prepare(scenario: Scenario) -> Prepared:
                                                       scenario.nz1_thesis_denominator),
                          scenario.elevator.params, scenario.throttle.params, plant.params, plant.tables,
                          plant.surface_mode, onboard.params, onboard.tables, mode, plant.engine,
-                         float(tp.elevator), float(tp.throttle))
+                         float(tp.elevator), float(tp.throttle), same_values(plant, onboard, mode))
     x0 = np.zeros(K.N_X)
     x0[:AC.N_STATE] = tp.state
     x0[K.I_ETA], x0[K.I_DTH] = tp.elevator, tp.throttle
