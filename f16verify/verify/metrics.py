@@ -462,3 +462,85 @@ def real_loop(ctx, run=None, quantity="max_real", near=None, channel="elevator")
     m = rl.margins[channel]
     return float({"disk_margin": m.disk_margin, "phase_margin": m.phase_margin_deg,
                   "gain_margin": m.gain_margin_db, "delay_margin": m.delay_margin_s}[quantity])
+
+
+def _increments(r, signal, window):
+    """(mask, increment signal_k - signal_{k-1}) over the window, the first sample excluded."""
+    x = np.asarray(r[signal], float)
+    inc = np.full(x.size, np.nan)
+    inc[1:] = np.diff(x)
+    return _window(r, window) & np.isfinite(inc), inc
+
+
+@metric
+def increment_ratio(ctx, run=None, signal="error", input="de", window=None):
+    """Median over the window of signal_k / (input_k - input_{k-1}) (EXT-09).
+
+    For a memory-block allocation on a plant linear in the input over one sample, the error is
+    e_k = (B_onboard - B_true) (u_k - u_{k-1}): the ratio is the slope mismatch, a property of the
+    flight condition that does not depend on the sample time.  Samples with a zero increment are
+    skipped.
+    """
+    r = ctx.get(run)
+    m, inc = _increments(r, input, window)
+    m &= np.isfinite(r[signal]) & (inc != 0.0)
+    return float(np.median(np.asarray(r[signal], float)[m] / inc[m]))
+
+
+@metric
+def rate_trend(ctx, run=None, signal="de", window=None):
+    """Least-squares slope of |d signal / dt| (backward difference per sample) over the window (EXT-09)."""
+    r = ctx.get(run)
+    m, inc = _increments(r, signal, window)
+    dt = np.full(r.t.size, np.nan)
+    dt[1:] = np.diff(r.t)
+    return float(np.polyfit(r.t[m], np.abs(inc[m] / dt[m]), 1)[0])
+
+
+@metric
+def growth_rate(ctx, run=None, signal="de", window=None):
+    """Least-squares slope of log|signal - signal(t=0)| over the window [1/s] (EXT-09).
+
+    The exponential rate of a divergence from the initial (trim) value, to compare with an
+    eigenvalue or a zero; samples equal to the initial value are skipped.
+    """
+    r = ctx.get(run)
+    x = np.asarray(r[signal], float)
+    d = np.abs(x - x[0])
+    m = _window(r, window) & np.isfinite(d) & (d > 0.0)
+    if m.sum() < 3:
+        raise CaseError(f"growth_rate: fewer than 3 samples of {signal!r} off its initial value in the window")
+    return float(np.polyfit(r.t[m], np.log(d[m]), 1)[0])
+
+
+@metric
+def rhp_zero(ctx, run=None, output="gamma"):
+    """Largest real part of the zeros of output/elevator of the run's plant linearised at the run's trim [1/s].
+
+    ``output``: ``gamma`` (theta - alpha) or ``alpha``; states V, alpha, q, theta, h (x_e has no
+    effect), throttle held (A-11).  Positive: a non-minimum-phase zero (EXT-09).
+    """
+    from ..plant.trim import linearise
+
+    rows = {"gamma": {3: 1.0, 1: -1.0}, "alpha": {1: 1.0}}
+    if output not in rows:
+        raise CaseError(f"rhp_zero: unknown output {output!r}; valid: {', '.join(rows)}")
+    r = ctx.get(run)
+    scenario, point = r.meta["scenario"], r.meta["trim"]
+    sys = linearise(scenario.plant, point)
+    keep = [0, 1, 2, 3, 5]
+    a = np.asarray(sys.A)[np.ix_(keep, keep)]
+    b = np.asarray(sys.B)[keep, 0:1]
+    c = np.zeros((1, len(keep)))
+    for state, w in rows[output].items():
+        c[0, keep.index(state)] = w
+    # invariant zeros: finite generalised eigenvalues of the Rosenbrock pencil [[A, B], [C, 0]]
+    import scipy.linalg
+
+    n = a.shape[0]
+    pencil = np.block([[a, b], [c, np.zeros((1, 1))]])
+    e = np.zeros_like(pencil)
+    e[:n, :n] = np.eye(n)
+    z = scipy.linalg.eigvals(pencil, e)
+    z = z[np.isfinite(z)]
+    return float(np.max(z.real))
