@@ -17,7 +17,7 @@ from typing import Optional
 import typer
 
 from ..errors import F16VerifyError
-from . import envelope, stability
+from . import campaign, envelope, stability
 from .exits import fail
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -72,7 +72,7 @@ def _quiet() -> bool:
     return bool(os.environ.get("CI")) or not sys.stdout.isatty()
 
 
-def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
+def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None:
     """Run cases, write the report, print the summary and exit with 0 (all pass), 1 (a FAIL) or 2."""
     import datetime as dt
     import time
@@ -86,7 +86,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
         def progress(rec, done, total):
             typer.echo(f"[{done}/{total}] {rec['id']:<14} {rec['verdict']:<9} {rec.get('wall_time_s', 0):6.2f} s"
                        + (f"  ({rec['reason']})" if rec.get("reason") else ""))
-        records, errors = run_cases(paths, out, jobs, progress)
+        records, errors = run_cases(paths, out, jobs, progress, member)
     else:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -95,7 +95,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int) -> None:
 
             def progress(rec, done, total):
                 bar.update(task, completed=done, description=f"{rec['id']} {rec['verdict']}")
-            records, errors = run_cases(paths, out, jobs, progress)
+            records, errors = run_cases(paths, out, jobs, progress, member)
     if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)
@@ -132,15 +132,22 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
         out: Path = typer.Option(Path("reports/run"), help="output folder (not run-all's, so that one case "
                                                            "does not replace the full report)"),
         pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
-        jobs: int = typer.Option(1, min=1, help="parallel worker processes")) -> None:
-    """Run the given cases and write their report."""
-    from ..verify.cases import resolve
+        jobs: int = typer.Option(1, min=1, help="parallel worker processes"),
+        member: Optional[int] = typer.Option(None, "--member", min=0,
+                                             help="fly campaign member K of the case's [uncertainty] instead"),
+        seed: int = typer.Option(0, "--seed", min=0, help="the campaign's seed (with --member)")) -> None:
+    """Run the given cases (or one campaign member of each) and write their report."""
+    from ..verify.cases import load_case, resolve
 
     try:
         paths = [resolve(c) for c in cases]
+        if member is not None:
+            for p in paths:
+                if load_case(p).uncertainty is None:
+                    fail(f"{p}: the case has no [uncertainty] table: no members to fly")
     except F16VerifyError as exc:
         fail(str(exc))
-    _run_and_report(paths, out, pdf, jobs)
+    _run_and_report(paths, out, pdf, jobs, None if member is None else (seed, member))
 
 
 @app.command("run-all")
@@ -177,6 +184,7 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
 
 stability.register(app)
 envelope.register(app)
+campaign.register(app)
 
 
 def main() -> None:

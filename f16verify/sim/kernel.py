@@ -58,6 +58,7 @@ class ClosedLoop(NamedTuple):
     engine: EngineTables
     trim_elevator: float  # [rad] commanded while no loop commands the elevator
     trim_throttle: float  # commanded while no loop commands the throttle
+    onboard_elevator: ActuatorParams  # the actuator model of the laws' elevator acceleration (3.69)
     plant_is_onboard: bool = False  # the plant's values are the on-board model's: one evaluation serves both
 
 
@@ -101,7 +102,7 @@ def closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, 
                           qv_ob)
     if st != E.OK:
         return st, bad, 0.0, 0.0, True
-    _, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd_prev, m.elevator)
+    _, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd_prev, m.onboard_elevator)
     # (2)-(3) loops, hedge, reference models, integrators
     eta_cmd, dth_cmd, ok = controller_stage(xs[I_CTRL:], ext_cmd, m.slots, m.law, qv_ob, m.onboard, m.onboard_tables,
                                             eta_acc, m.trim_elevator, m.trim_throttle, y, dx[I_CTRL:], slog)

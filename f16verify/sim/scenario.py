@@ -258,6 +258,9 @@ class Scenario(ModelSetup):
         Reference models per loop id replacing the published (or designed) ones.
     elevator, throttle : Actuator
         The actuators (Table 1); ideal ones only in the inversion harness.
+    onboard_elevator : Actuator or None
+        The elevator model the laws' elevator acceleration eta'' is estimated with (3.69); None:
+        the flown elevator (an uncertainty campaign keeps the nominal one when the flown differs).
     trim_point : TrimPoint or None
         A precomputed trim of ``plant`` at the condition (skips the trim).
 
@@ -292,6 +295,7 @@ class Scenario(ModelSetup):
     reference_models: Mapping[str, ReferenceModel] = field(default_factory=Frozen)
     elevator: Actuator = ELEVATOR
     throttle: Actuator = THROTTLE
+    onboard_elevator: Actuator | None = None
     trim_point: TrimPoint | None = None
     chain: tuple[str, ...] = field(init=False, repr=False, compare=False)
     velocity: bool = field(init=False, repr=False, compare=False)
@@ -315,6 +319,9 @@ class Scenario(ModelSetup):
         _steps(self.duration, self.dt / self.substeps, "duration")
         _one_of("rd2_integrator_on", self.rd2_integrator_on, RD2_INTEGRATOR)
         _flag("nz1_thesis_denominator", self.nz1_thesis_denominator)
+        if self.onboard_elevator is not None and (not isinstance(self.onboard_elevator, Actuator)
+                                                  or self.onboard_elevator.ideal):
+            raise UsageError("onboard_elevator must be a second-order Actuator (or None: the flown elevator)")
         for name in ("elevator", "throttle"):
             act = getattr(self, name)
             if not isinstance(act, Actuator):

@@ -61,7 +61,8 @@ def prepare(scenario: Scenario) -> Prepared:
                                                       scenario.nz1_thesis_denominator),
                          scenario.elevator.params, scenario.throttle.params, plant.params, plant.tables,
                          plant.surface_mode, onboard.params, onboard.tables, mode, plant.engine,
-                         float(tp.elevator), float(tp.throttle), same_values(plant, onboard, mode))
+                         float(tp.elevator), float(tp.throttle), (scenario.onboard_elevator or scenario.elevator).params,
+                         same_values(plant, onboard, mode))
     x0 = np.zeros(K.N_X)
     x0[:AC.N_STATE] = tp.state
     x0[K.I_ETA], x0[K.I_DTH] = tp.elevator, tp.throttle

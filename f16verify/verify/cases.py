@@ -21,7 +21,8 @@ from .units import factor
 
 KINDS = ("analysis", "actuator", "inversion", "simulation")
 TOP_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "thesis_refs": list, "requirements": list,
-            "assumptions": list, "findings": list, "section": str, "setup": dict, "runs": list, "checks": list}
+            "assumptions": list, "findings": list, "section": str, "setup": dict, "runs": list, "checks": list,
+            "uncertainty": dict}
 REQUIRED_TOP = ("id", "title", "kind", "purpose", "requirements", "setup", "checks")
 CHECK_KEYS = {"requirement": str, "name": str, "metric": str, "run": str, "comparator": str, "threshold": object,
               "unit": str, "reference": object, "expected_deviation": str, "note": str, "params": dict}
@@ -67,6 +68,7 @@ class Case:
     section: str
     runs: list[Run]
     checks: list[CheckSpec]
+    uncertainty: Any = None  # UncertaintySpec of the [uncertainty] table (issue 12), or None
 
 
 def _check_threshold(ctx: _Ctx, where: str, comparator: str, threshold: Any) -> None:
@@ -197,9 +199,14 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
         checks.append(CheckSpec(c["requirement"], c["name"], metric, c.get("run"), comparator, c.get("threshold"),
                                 c.get("unit", ""), c.get("reference"), c.get("expected_deviation"), c.get("note", ""),
                                 dict(c.get("params", {}))))
+    uncertainty = None
+    if "uncertainty" in top:
+        from .uncertainty import parse_uncertainty
+
+        uncertainty = parse_uncertainty(ctx, top["uncertainty"], kind)
     return Case(top["id"], top["title"], kind, top["purpose"], Path(ctx.path) if ctx.path != "<case>" else None,
                 list(top.get("thesis_refs", [])), list(top["requirements"]), list(top.get("assumptions", [])),
-                list(top.get("findings", [])), top.get("section", ""), runs, checks)
+                list(top.get("findings", [])), top.get("section", ""), runs, checks, uncertainty)
 
 
 def case_dir() -> Path:

@@ -28,22 +28,36 @@ def error_record(path: Path, message: str) -> dict:
             "section": ""}
 
 
-def _run_one(args: tuple[str, str]) -> tuple[dict, str | None]:
+def _load(path: str | Path, member: tuple[int, int] | None):
+    """The case of a file, or its campaign member (seed, k) with the member's parameters applied."""
+    case = load_case(path)
+    if member is None:
+        return case
+    from .campaign import member_case
+
+    if case.uncertainty is None:
+        raise CaseError(f"{path}: case {case.id} has no [uncertainty] table: no members to fly")
+    return member_case(case, *member)[0]
+
+
+def _run_one(args: tuple) -> tuple[dict, str | None]:
     """(record, None), or the record of a case that could not be run and the one-line reason."""
-    path, out = args
+    path, out, member = (*args, None)[:3]
     try:
-        return run_case(load_case(path), Path(out)), None
+        return run_case(_load(path, member), Path(out)), None
     except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
         message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
         return error_record(Path(path), message), message
 
 
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
-              progress: Callable[[dict, int, int], None] | None = None) -> tuple[list[dict], list[str]]:
+              progress: Callable[[dict, int, int], None] | None = None,
+              member: tuple[int, int] | None = None) -> tuple[list[dict], list[str]]:
     """Run every loadable case; returns (records in input order, one-line errors).
 
     A case file that cannot be loaded, or a case that cannot be run, gives an error line and a
-    failed record; the other cases' records are kept.
+    failed record; the other cases' records are kept.  ``member`` = (seed, k) flies campaign
+    member k of each case instead of the nominal case (:func:`.campaign.member_case`).
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     records: list[dict | None] = [None] * len(paths)
@@ -69,7 +83,7 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
 
     if jobs > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir))) for i in todo}
+            futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir), member)) for i in todo}
             for i in todo:
                 try:
                     outcome = futures[i].result()
@@ -79,7 +93,7 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
                 finish(i, outcome)
     else:
         for i in todo:
-            finish(i, _run_one((str(paths[i]), str(out_dir))))
+            finish(i, _run_one((str(paths[i]), str(out_dir), member)))
     return [r for r in records if r is not None], errors
 
 

@@ -1,0 +1,89 @@
+"""The ``campaign`` command: seeded Monte Carlo over a case's ``[uncertainty]`` (issue 12, first part).
+
+Examples::
+
+    f16verify campaign S5-1-MC --samples 200 --seed 7            # pass rates with 95 % intervals
+    f16verify campaign S5-1-MC --samples 200 --seed 7 --json     # one JSON object
+    f16verify run S5-1-MC --member 13 --seed 7                   # fly member 13 alone, with its report
+
+Exit codes: 0 every required pass rate's lower bound reaches the case's target, 1 one does not,
+2 a usage or input error (one line on stderr).
+"""
+from __future__ import annotations
+
+import json
+import math
+from typing import Optional
+
+import typer
+
+from ..errors import F16VerifyError
+from .exits import fail
+
+
+def _plain(value):
+    """JSON-ready data: numpy scalars as numbers, a non-finite float as null."""
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _print(result: dict) -> None:
+    typer.echo(f"campaign {result['case']}: {result['samples']} members, seed {result['seed']}, target pass rate "
+               f"{result['pass_rate_target']:g} (lower bound of the {100 * result['confidence']:g} % "
+               "Clopper-Pearson interval)")
+    for p in result["parameters"]:
+        typer.echo(f"  {p}")
+    for c in result["checks"]:
+        if c["pass_rate"] is None:
+            continue
+        lo, hi = c["ci"]
+        typer.echo(f"  {'PASS' if c['passed'] else 'FAIL'}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
+                   f"{100 * hi:5.1f}]  {c['requirement']}: {c['name']}  (worst: member {c['worst_member']})")
+    failed = [m for m in result["members"] if not m["passed"]]
+    typer.echo(f"  {len(failed)} of {result['samples']} members fail a check")
+    for m in failed[:10]:
+        params = ", ".join(f"{k} = {v:.4g}" for k, v in m["params"].items())
+        reason = m["reason"] if len(m["reason"]) <= 100 else m["reason"][:97] + "..."
+        typer.echo(f"    member {m['k']} ({params})")
+        typer.echo(f"      {reason}")
+    if len(failed) > 10:
+        typer.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
+    typer.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``campaign`` to ``app``."""
+
+    @app.command("campaign")
+    def campaign(case: str = typer.Argument(..., help="case id or path to a case file with an [uncertainty] table"),
+                 samples: Optional[int] = typer.Option(None, "--samples", min=1, max=100000,
+                                                       help="members to fly (default: the case's uncertainty.samples)"),
+                 seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams"),
+                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes"),
+                 as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
+        """Fly the case's runs for N members drawn from its [uncertainty] table and give each check's
+        pass rate with its 95 % Clopper-Pearson interval and the worst members."""
+        from ..verify.campaign import run_campaign
+        from ..verify.cases import load_case, resolve
+
+        try:
+            c = load_case(resolve(case))
+            if c.uncertainty is None:
+                fail(f"case {c.id} has no [uncertainty] table: nothing to vary")
+            result = run_campaign(c, samples, seed, jobs)
+        except F16VerifyError as exc:
+            fail(str(exc))
+        if as_json:
+            typer.echo(json.dumps(_plain(result), allow_nan=False))
+        else:
+            _print(result)
+        raise typer.Exit(0 if result["passed"] else 1)

@@ -1,0 +1,149 @@
+"""Seeded Monte Carlo campaigns over a case's ``[uncertainty]`` (issue 12, first part).
+
+Member k of a campaign with seed S flies every run of the case with the parameter values of
+:meth:`~.uncertainty.UncertaintySpec.member` (S, k) applied (:func:`.uncertainty.perturbed`)
+and evaluates every check of the case on them, exactly as a case run does.  Per check with a
+criterion: the pass rate with its 95 % Clopper-Pearson interval; the check holds for the
+campaign when the interval's lower bound reaches the case's target ``pass_rate``.  A member
+that leaves the envelope or diverges is a failed member with its reason; a NaN never passes
+(the verdict rules of :mod:`.checks`).  Members are independent and deterministic: the result
+does not depend on the number of workers or on which member ran where.
+"""
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from typing import Any
+
+from ..errors import F16VerifyError
+from ..schema import FAIL, INFO
+from ..sim import fly_run
+from .cases import Case, Run
+from .metrics import RunContext
+from .runner import evaluate_check
+from .uncertainty import perturbed
+
+CONFIDENCE = 0.95
+
+
+def member_case(case: Case, seed: int, k: int) -> tuple[Case, dict[str, float]]:
+    """The case with member k's parameters applied to every run, and those parameter values."""
+    values = case.uncertainty.member(seed, k)
+    runs = [Run(r.name, perturbed(r.scenario, case.uncertainty, values)) for r in case.runs]
+    return replace(case, runs=runs, title=f"{case.title} [member {k} of seed {seed}]"), values
+
+
+def _margin(check) -> float:
+    """How far a check's value is on the passing side of its threshold (negative: failing), relative."""
+    v, t, c = check.value, check.threshold, check.comparator
+    if isinstance(v, bool) or isinstance(t, bool) or c == "==":
+        return 0.0 if check.verdict != FAIL else -1.0
+    try:
+        v, tf = float(v), float(t[0] if isinstance(t, (list, tuple)) else t)
+    except (TypeError, ValueError):
+        return 0.0 if check.verdict != FAIL else -1.0
+    if not math.isfinite(v):
+        return -math.inf
+    if c == "in":
+        lo, hi = (float(x) for x in t)
+        d = min(v - lo, hi - v)
+        return d / max(abs(hi - lo), 1e-300)
+    d = (v - tf) if c in (">", ">=") else (tf - v)
+    return d / max(abs(tf), 1e-12)
+
+
+def fly_member(case: Case, seed: int, k: int) -> dict[str, Any]:
+    """Fly member ``k`` and evaluate the case's checks: ``{k, params, passed, reason, checks}``."""
+    try:
+        mcase, values = member_case(case, seed, k)
+    except F16VerifyError as exc:  # e.g. a drawn condition outside the envelope
+        values = case.uncertainty.member(seed, k)
+        return {"k": k, "params": values, "passed": False, "reason": f"not flown: {exc}",
+                "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
+    results, reasons = {}, []
+    for run in mcase.runs:
+        try:
+            results[run.name] = fly_run(run.scenario)
+        except F16VerifyError as exc:
+            reasons.append(f"run {run.name}: {exc}")
+    if reasons:
+        return {"k": k, "params": values, "passed": False, "reason": "; ".join(reasons),
+                "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
+    ctx = RunContext(results)
+    checks = [evaluate_check(spec, ctx) for spec in case.checks]
+    stopped = [f"run {n}: {r.reason}" for n, r in results.items() if not r.completed]
+    failed = [c.name for c in checks if c.verdict == FAIL]
+    reason = "; ".join(stopped + ([f"failed: {', '.join(failed)}"] if failed else []))
+    return {"k": k, "params": values, "passed": not failed, "reason": reason,
+            "checks": [{"verdict": c.verdict, "value": c.value if not isinstance(c.value, float) or math.isfinite(c.value)
+                        else None, "margin": _margin(c)} for c in checks]}
+
+
+def _chunk(args) -> list[dict]:
+    case, seed, ks = args
+    from .._jit import ensure_kernels
+
+    ensure_kernels()
+    return [fly_member(case, seed, k) for k in ks]
+
+
+def clopper_pearson(passes: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The exact (Clopper-Pearson) two-sided interval of a pass rate of ``passes`` in ``n``."""
+    from scipy.stats import binomtest
+
+    ci = binomtest(passes, n).proportion_ci(confidence, method="exact")
+    return float(ci.low), float(ci.high)
+
+
+def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: int = 1,
+                 progress=None) -> dict[str, Any]:
+    """Fly ``samples`` members of ``case`` (default: the case's ``uncertainty.samples``).
+
+    Returns ``{"case", "seed", "samples", "pass_rate_target", "parameters", "checks": [{"requirement",
+    "name", "pass_rate", "ci", "passed", "worst_member"}], "members": [{"k", "params", "passed",
+    "reason"}], "worst": [...], "passed"}``; a check without a criterion (INFO) has no pass rate.
+    """
+    if case.uncertainty is None:
+        raise F16VerifyError(f"case {case.id} has no [uncertainty] table")
+    spec = case.uncertainty
+    n = int(samples or spec.samples)
+    if n < 1:
+        raise F16VerifyError("a campaign needs at least one member")
+    ks = list(range(n))
+    size = max(1, math.ceil(n / max(1, jobs * 4)))
+    chunks = [ks[i:i + size] for i in range(0, n, size)]
+    members: list[dict] = []
+    if jobs > 1 and len(chunks) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for part in pool.map(_chunk, [(case, seed, c) for c in chunks]):
+                members += part
+                if progress:
+                    progress(len(members), n)
+    else:
+        for c in chunks:
+            members += _chunk((case, seed, c))
+            if progress:
+                progress(len(members), n)
+    members.sort(key=lambda m: m["k"])
+    checks, worst = [], []
+    for i, spec_c in enumerate(case.checks):
+        verdicts = [m["checks"][i]["verdict"] for m in members]
+        if all(v == INFO for v in verdicts):
+            checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": None, "ci": None,
+                           "passed": None, "worst_member": None})
+            continue
+        passes = sum(v != FAIL for v in verdicts)
+        lo, hi = clopper_pearson(passes, n)
+        w = min(members, key=lambda m: (m["checks"][i]["margin"], m["k"]))
+        checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": passes / n,
+                       "ci": [lo, hi], "passed": lo >= spec.pass_rate, "worst_member": w["k"]})
+        worst.append({"requirement": spec_c.requirement, "name": spec_c.name, "k": w["k"], "params": w["params"],
+                      "value": w["checks"][i]["value"], "margin": w["checks"][i]["margin"]})
+    judged = [c for c in checks if c["passed"] is not None]
+    return {"case": case.id, "seed": seed, "samples": n, "pass_rate_target": spec.pass_rate,
+            "confidence": CONFIDENCE, "parameters": [p.describe() for p in spec.parameters],
+            "checks": checks,
+            "members": [{"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
+                        for m in members],
+            "worst": worst, "passed": all(c["passed"] for c in judged)}

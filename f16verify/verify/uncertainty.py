@@ -1,0 +1,210 @@
+"""The ``[uncertainty]`` table of a case: named parameters, their distributions, members (issue 12).
+
+A case file may declare how the aircraft that flies (the *plant*) and the *on-board* model of
+the inversion may differ from their nominal values, separately::
+
+    [uncertainty]
+    samples = 20          # members a campaign flies by default
+    pass_rate = 0.9       # target: the lower 95 % Clopper-Pearson bound of every required check's pass rate
+
+    [uncertainty.parameters]
+    "onboard.iyy" = { distribution = "uniform", low = 0.9, high = 1.1 }            # factor on the nominal
+    "elevator.w0" = { distribution = "truncnormal", mean = 1.0, std = 0.1, low = 0.8, high = 1.2 }
+    "condition.speed" = { distribution = "uniform", low = -10.0, high = 10.0, kind = "offset" }   # m/s
+
+Parameters (:data:`PARAMETERS`): mass, I_yy and x_cg of the plant and of the on-board model;
+natural frequency, damping and rate limit of the elevator and throttle actuators (the flown
+actuators; the laws' elevator-acceleration estimate keeps the nominal elevator); the trim speed
+and altitude.  ``kind = "factor"``
+(default) multiplies the nominal value, ``"offset"`` adds to it (SI units).  Distributions:
+``uniform`` (low, high), ``normal`` (mean, std; offsets only) and ``truncnormal`` (mean, std,
+low, high).
+
+Member k of a campaign with seed S draws its values from its own stream
+``numpy.random.SeedSequence(S, spawn_key=(k,))`` -- child k of ``SeedSequence(S).spawn(n)`` for
+any n -- one uniform number per parameter in name order, mapped through the inverse CDF.  A
+member's numbers depend on (S, k) only: not on the sample count, the batch or the worker.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import CaseError
+from ..sim.scenario import ActuatorTest, InversionScenario, Scenario
+
+# name -> (group, field): what the parameter changes
+PARAMETERS = {
+    "plant.mass": ("plant", "mass"), "plant.iyy": ("plant", "iyy"), "plant.x_cg": ("plant", "x_cg"),
+    "onboard.mass": ("onboard", "mass"), "onboard.iyy": ("onboard", "iyy"), "onboard.x_cg": ("onboard", "x_cg"),
+    "elevator.w0": ("elevator", "w0"), "elevator.zeta": ("elevator", "zeta"),
+    "elevator.rate_limit": ("elevator", "rate"),
+    "throttle.w0": ("throttle", "w0"), "throttle.zeta": ("throttle", "zeta"),
+    "throttle.rate_limit": ("throttle", "rate"),
+    "condition.speed": ("condition", "speed"), "condition.altitude": ("condition", "altitude"),
+}
+DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "truncnormal": ("mean", "std", "low", "high")}
+KINDS = ("factor", "offset")
+MAX_SAMPLES = 100_000
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One uncertain parameter: its distribution and whether it is a factor or an offset."""
+
+    name: str
+    distribution: str
+    values: tuple[tuple[str, float], ...]  # the distribution's numbers by name
+    kind: str = "factor"
+
+    def number(self, key: str) -> float:
+        return dict(self.values)[key]
+
+    def draw(self, u: float) -> float:
+        """The parameter's value at the cumulative probability ``u`` in (0, 1)."""
+        from scipy.stats import norm
+
+        if self.distribution == "uniform":
+            lo, hi = self.number("low"), self.number("high")
+            return lo + u * (hi - lo)
+        mean, std = self.number("mean"), self.number("std")
+        if self.distribution == "normal":
+            return float(norm.ppf(u, loc=mean, scale=std))
+        lo, hi = self.number("low"), self.number("high")
+        a, b = norm.cdf((lo - mean) / std), norm.cdf((hi - mean) / std)
+        return float(min(max(norm.ppf(a + u * (b - a), loc=mean, scale=std), lo), hi))
+
+    def describe(self) -> str:
+        nums = ", ".join(f"{k} = {v:g}" for k, v in self.values)
+        return f"{self.name}: {self.distribution}({nums}) as {'a factor on the nominal' if self.kind == 'factor' else 'an offset'}"
+
+
+@dataclass(frozen=True)
+class UncertaintySpec:
+    """The validated ``[uncertainty]`` table."""
+
+    parameters: tuple[Parameter, ...]
+    samples: int = 20
+    pass_rate: float = 0.9
+
+    def member(self, seed: int, k: int) -> dict[str, float]:
+        """The drawn values of member ``k`` of a campaign with ``seed`` (depends on (seed, k) only)."""
+        rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(int(k),)))
+        u = rng.random(len(self.parameters))
+        u = np.clip(u, 1e-12, 1.0 - 1e-12)  # the inverse CDF of an unbounded normal at 0 is infinite
+        return {p.name: p.draw(float(x)) for p, x in zip(self.parameters, u)}
+
+
+def _number(ctx, where: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ctx.error(where, f"expected a finite number, got {value!r}")
+    return float(value)
+
+
+def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
+    """Validate the ``[uncertainty]`` table of a case of ``kind`` (one :class:`CaseError` line per problem)."""
+    if not isinstance(table, dict):
+        raise ctx.error("uncertainty", "expected a table")
+    allowed = {"samples", "pass_rate", "parameters"}
+    for key in table:
+        if key not in allowed:
+            raise ctx.error(f"uncertainty.{key}", f"unknown key; valid keys: {', '.join(sorted(allowed))}")
+    if kind not in ("simulation", "inversion"):
+        raise ctx.error("uncertainty", f"only simulation and inversion cases fly members, not {kind} cases")
+    samples = table.get("samples", 20)
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_SAMPLES:
+        raise ctx.error("uncertainty.samples", f"expected an integer 1..{MAX_SAMPLES}, got {samples!r}")
+    rate = _number(ctx, "uncertainty.pass_rate", table.get("pass_rate", 0.9))
+    if not 0.0 < rate <= 1.0:
+        raise ctx.error("uncertainty.pass_rate", f"a target pass rate is in (0, 1], not {rate:g}")
+    params = table.get("parameters")
+    if not isinstance(params, dict) or not params:
+        raise ctx.error("uncertainty.parameters", "expected a table of parameters, e.g. "
+                                                  '"onboard.iyy" = { distribution = "uniform", low = 0.9, high = 1.1 }')
+    out = []
+    for name in sorted(params):
+        where = f"uncertainty.parameters.{name}"
+        entry = params[name]
+        if name not in PARAMETERS:
+            raise ctx.error(where, f"unknown parameter; valid: {', '.join(PARAMETERS)}")
+        group = PARAMETERS[name][0]
+        if kind == "inversion" and group in ("elevator", "throttle"):
+            raise ctx.error(where, "the chapter-3 harness flies ideal actuators: no actuator parameter")
+        if not isinstance(entry, dict):
+            raise ctx.error(where, "expected a table { distribution = ..., ... }")
+        dist = entry.get("distribution")
+        if dist not in DISTRIBUTIONS:
+            raise ctx.error(f"{where}.distribution", f"unknown distribution {dist!r}; valid: {', '.join(DISTRIBUTIONS)}")
+        pkind = entry.get("kind", "factor")
+        if pkind not in KINDS:
+            raise ctx.error(f"{where}.kind", f"unknown kind {pkind!r}; valid: {', '.join(KINDS)}")
+        needed = DISTRIBUTIONS[dist]
+        extra = sorted(set(entry) - set(needed) - {"distribution", "kind"})
+        if extra:
+            raise ctx.error(f"{where}.{extra[0]}", f"not a number of a {dist} distribution ({', '.join(needed)})")
+        nums = {}
+        for key in needed:
+            if key not in entry:
+                raise ctx.error(f"{where}.{key}", f"missing: a {dist} distribution needs {', '.join(needed)}")
+            nums[key] = _number(ctx, f"{where}.{key}", entry[key])
+        if "std" in nums and nums["std"] <= 0.0:
+            raise ctx.error(f"{where}.std", f"must be positive, not {nums['std']:g}")
+        if "low" in nums and not nums["low"] < nums["high"]:
+            raise ctx.error(where, f"low ({nums['low']:g}) must be below high ({nums['high']:g})")
+        if dist == "truncnormal" and not nums["low"] <= nums["mean"] <= nums["high"]:
+            raise ctx.error(f"{where}.mean", f"{nums['mean']:g} is outside [low, high]")
+        if pkind == "factor":
+            if dist == "normal":
+                raise ctx.error(f"{where}.distribution", "a factor needs bounds: use uniform or truncnormal")
+            if nums["low"] <= 0.0:
+                raise ctx.error(f"{where}.low", f"a factor must stay positive, not {nums['low']:g}")
+        out.append(Parameter(name, dist, tuple(nums.items()), pkind))
+    return UncertaintySpec(tuple(out), samples, rate)
+
+
+def _applied(nominal: float, value: float, kind: str) -> float:
+    return nominal * value if kind == "factor" else nominal + value
+
+
+def perturbed(run: Scenario | InversionScenario, spec: UncertaintySpec, values: Mapping[str, float]):
+    """The run object ``run`` with the member's parameter ``values`` applied.
+
+    A plant parameter changes the flown aircraft only: the on-board model keeps the nominal one
+    (an explicit copy where the scenario had none).  Raises ``UsageError``/``EnvelopeError``
+    when a member's condition leaves the envelope (the member then fails with that reason).
+    """
+    if isinstance(run, ActuatorTest) or not isinstance(run, (Scenario, InversionScenario)):
+        raise TypeError(f"no members of a {type(run).__name__}")
+    by_name = {p.name: p for p in spec.parameters}
+    plant_c, onboard_c, acts, changes = {}, {}, {"elevator": {}, "throttle": {}}, {}
+    nominal_plant = run.plant
+    nominal_onboard = run.onboard or run.plant
+    for name, value in values.items():
+        group, fld = PARAMETERS[name]
+        kind = by_name[name].kind
+        if group in ("plant", "onboard"):
+            base = nominal_plant if group == "plant" else nominal_onboard
+            (plant_c if group == "plant" else onboard_c)[fld] = _applied(getattr(base.constants, fld), value, kind)
+        elif group in acts:
+            act = getattr(run, group)
+            if fld == "rate":
+                acts[group]["rate_min"] = _applied(act.rate_min, value, kind) if kind == "factor" else act.rate_min - value
+                acts[group]["rate_max"] = _applied(act.rate_max, value, kind)
+            else:
+                acts[group][fld] = _applied(getattr(act, fld), value, kind)
+        else:
+            changes[fld] = _applied(getattr(run, fld), value, kind)
+    if plant_c or onboard_c:
+        changes["plant"] = nominal_plant.with_constants(**plant_c) if plant_c else nominal_plant
+        changes["onboard"] = nominal_onboard.with_constants(**onboard_c) if onboard_c else nominal_onboard
+    for group, kw in acts.items():
+        if kw:
+            changes[group] = replace(getattr(run, group), **kw)
+    if acts["elevator"] and isinstance(run, Scenario) and run.onboard_elevator is None:
+        changes["onboard_elevator"] = run.elevator  # the laws keep the nominal elevator model
+    if isinstance(run, Scenario):
+        changes["trim_point"] = None
+    return replace(run, **changes)

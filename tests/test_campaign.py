@@ -1,0 +1,214 @@
+"""Campaigns over a case's [uncertainty] (issue 12, first part): validation, members, statistics, CLI."""
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from f16verify.cli import app
+from f16verify.errors import CaseError
+from f16verify.plant.actuators import ELEVATOR
+from f16verify.sim import InversionScenario, Scenario, signals
+from f16verify.verify.campaign import clopper_pearson, fly_member, member_case, run_campaign
+from f16verify.verify.cases import case_from_dict
+
+runner = CliRunner()
+
+CASE = {
+    "id": "MC-T", "title": "q1 + V1 under uncertainty", "kind": "simulation", "purpose": "test",
+    "requirements": ["REQ-SIM-01"],
+    "setup": {"loops": ["q1", "V1"], "duration": 2.0, "dt": 0.02,
+              "commands": {"q1": {"kind": "multistep", "times": [0.5], "values": [2.0], "unit": "deg/s"}}},
+    "checks": [{"requirement": "REQ-SIM-01", "name": "completes", "metric": "completed", "comparator": "==",
+                "threshold": True},
+               {"requirement": "REQ-SIM-01", "name": "q min / max", "metric": "extremes", "params": {"signal": "q"},
+                "unit": "deg/s"}],
+    "uncertainty": {"samples": 4, "pass_rate": 0.5, "parameters": {
+        "plant.iyy": {"distribution": "uniform", "low": 0.8, "high": 1.2},
+        "elevator.w0": {"distribution": "truncnormal", "mean": 1.0, "std": 0.1, "low": 0.8, "high": 1.2},
+        "condition.speed": {"distribution": "uniform", "low": -5.0, "high": 5.0, "kind": "offset"}}},
+}
+
+
+def _case(**uncertainty):
+    raw = copy.deepcopy(CASE)
+    raw["uncertainty"]["parameters"].update(uncertainty.pop("parameters", {}))
+    raw["uncertainty"].update(uncertainty)
+    return raw
+
+
+def test_uncertainty_table_is_validated():
+    spec = case_from_dict(copy.deepcopy(CASE)).uncertainty
+    assert [p.name for p in spec.parameters] == ["condition.speed", "elevator.w0", "plant.iyy"]
+    assert spec.samples == 4 and spec.pass_rate == 0.5
+    bad = [
+        {"parameters": {"plant.wingspan": {"distribution": "uniform", "low": 0.9, "high": 1.1}}},
+        {"parameters": {"plant.iyy": {"distribution": "lognormal", "low": 0.9, "high": 1.1}}},
+        {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 1.1, "high": 0.9}}},
+        {"parameters": {"plant.iyy": {"distribution": "uniform", "low": -0.1, "high": 1.1}}},  # factor <= 0
+        {"parameters": {"plant.iyy": {"distribution": "normal", "mean": 1.0, "std": 0.1}}},  # unbounded factor
+        {"parameters": {"plant.iyy": {"distribution": "truncnormal", "mean": 1.0, "std": 0.0, "low": 0.9,
+                                      "high": 1.1}}},
+        {"parameters": {"plant.iyy": {"distribution": "truncnormal", "mean": 2.0, "std": 0.1, "low": 0.9,
+                                      "high": 1.1}}},
+        {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9}}},
+        {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": 1.1, "mean": 1.0}}},
+        {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": "1.1"}}},
+        {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": 1.1, "kind": "scale"}}},
+        {"samples": 0}, {"samples": 2.5}, {"pass_rate": 0.0}, {"pass_rate": 1.5}, {"seed": 3},
+    ]
+    for u in bad:
+        with pytest.raises(CaseError):
+            case_from_dict(_case(**u))
+    raw = copy.deepcopy(CASE)
+    raw["uncertainty"]["parameters"] = {}
+    with pytest.raises(CaseError):
+        case_from_dict(raw)
+
+
+def test_chapter3_and_analysis_cases():
+    inv = {"id": "MC-I", "title": "t", "kind": "inversion", "purpose": "p", "requirements": ["REQ-NDI-01"],
+           "setup": {"loop": "q1", "nu": {"kind": "constant", "value": 0.01}, "sample_time": 0.01, "duration": 1.0},
+           "checks": [{"requirement": "REQ-NDI-01", "name": "x", "metric": "completed"}],
+           "uncertainty": {"parameters": {"elevator.w0": {"distribution": "uniform", "low": 0.9, "high": 1.1}}}}
+    with pytest.raises(CaseError):  # ideal actuators in the harness
+        case_from_dict(inv)
+    inv["uncertainty"]["parameters"] = {"onboard.mass": {"distribution": "uniform", "low": 0.9, "high": 1.1}}
+    c = case_from_dict(inv)
+    run = member_case(c, 1, 0)[0].runs[0].scenario
+    assert isinstance(run, InversionScenario) and run.onboard.constants.mass != run.plant.constants.mass
+    ana = {"id": "MC-A", "title": "t", "kind": "analysis", "purpose": "p", "requirements": ["REQ-PLT-06"],
+           "setup": {"procedure": "trim_point"}, "checks": [{"requirement": "REQ-PLT-06", "name": "x",
+                                                             "metric": "procedure:alpha_deg"}],
+           "uncertainty": CASE["uncertainty"]}
+    with pytest.raises(CaseError):
+        case_from_dict(ana)
+
+
+def test_members_depend_on_seed_and_index_only():
+    spec = case_from_dict(copy.deepcopy(CASE)).uncertainty
+    a = spec.member(7, 3)
+    assert a == spec.member(7, 3) and a != spec.member(7, 4) and a != spec.member(8, 3)
+    # member k is child k of SeedSequence(seed).spawn(n), whatever n
+    for n in (4, 50):
+        child = np.random.SeedSequence(7).spawn(n)[3]
+        u = np.random.default_rng(child).random(3)
+        assert a["condition.speed"] == pytest.approx(-5.0 + 10.0 * u[0], rel=1e-12)
+    draws = np.array([[spec.member(1, k)[n] for n in ("condition.speed", "elevator.w0", "plant.iyy")]
+                      for k in range(400)])
+    assert draws[:, 0].min() >= -5.0 and draws[:, 0].max() <= 5.0
+    assert draws[:, 1].min() >= 0.8 and draws[:, 1].max() <= 1.2 and abs(np.median(draws[:, 1]) - 1.0) < 0.02
+    assert abs(draws[:, 2].mean() - 1.0) < 0.02 and draws[:, 2].std() == pytest.approx(0.4 / math.sqrt(12), rel=0.1)
+
+
+def test_members_perturb_plant_and_onboard_separately():
+    c = case_from_dict(copy.deepcopy(CASE))
+    mc, values = member_case(c, 5, 2)
+    sc, nominal = mc.runs[0].scenario, c.runs[0].scenario
+    assert isinstance(sc, Scenario)
+    assert sc.plant.constants.iyy == pytest.approx(nominal.plant.constants.iyy * values["plant.iyy"], rel=1e-12)
+    assert sc.onboard.constants.iyy == nominal.plant.constants.iyy  # the on-board model stays nominal
+    assert sc.elevator.w0 == pytest.approx(ELEVATOR.w0 * values["elevator.w0"], rel=1e-12)
+    assert sc.elevator.rate_max == ELEVATOR.rate_max
+    assert sc.onboard_elevator == ELEVATOR  # the laws' actuator model stays nominal
+    assert sc.speed == pytest.approx(nominal.speed + values["condition.speed"], rel=1e-12)
+    raw = _case(parameters={"onboard.x_cg": {"distribution": "uniform", "low": 0.95, "high": 1.05},
+                            "elevator.rate_limit": {"distribution": "uniform", "low": 0.5, "high": 0.6}})
+    mc, values = member_case(case_from_dict(raw), 5, 2)
+    sc = mc.runs[0].scenario
+    assert sc.onboard.constants.x_cg != sc.plant.constants.x_cg
+    assert sc.elevator.rate_max == pytest.approx(ELEVATOR.rate_max * values["elevator.rate_limit"], rel=1e-12)
+    assert sc.elevator.rate_min == pytest.approx(ELEVATOR.rate_min * values["elevator.rate_limit"], rel=1e-12)
+
+
+def test_clopper_pearson_interval():
+    lo, hi = clopper_pearson(8, 10)
+    assert (lo, hi) == pytest.approx((0.44390, 0.97479), abs=1e-5)
+    lo, hi = clopper_pearson(10, 10)
+    assert lo == pytest.approx(0.025 ** (1 / 10), rel=1e-9) and hi == 1.0
+    assert clopper_pearson(0, 5)[0] == 0.0
+
+
+def test_campaign_is_the_same_with_two_workers_and_failed_members_fail():
+    c = case_from_dict(copy.deepcopy(CASE))
+    one, two = run_campaign(c, 4, seed=11), run_campaign(c, 4, seed=11, jobs=2)
+    assert json.dumps(one) == json.dumps(two)
+    assert one["checks"][0]["pass_rate"] == 1.0 and one["checks"][1]["pass_rate"] is None  # INFO: no rate
+    assert one["checks"][0]["ci"][0] == pytest.approx(0.025 ** 0.25, rel=1e-9)
+    # 4 of 4 passes: the lower 95 % bound is 0.025^(1/4) = 0.398, below the target 0.5
+    assert one["passed"] is False and one["checks"][0]["passed"] is False
+    out = run_campaign(case_from_dict(_case(parameters={"condition.speed": {
+        "distribution": "uniform", "low": 200.0, "high": 210.0, "kind": "offset"}})), 2, seed=1)
+    assert all(not m["passed"] and "not flown" in m["reason"] and "Mach" in m["reason"] for m in out["members"])
+    assert out["checks"][0]["pass_rate"] == 0.0
+    m = fly_member(case_from_dict(copy.deepcopy(CASE)), 11, 2)
+    assert m["params"] == one["members"][2]["params"] and m["passed"]
+
+
+CASE_TOML = """
+id = "MC-CLI"
+title = "q1 + V1 under uncertainty"
+kind = "simulation"
+purpose = "test"
+requirements = ["REQ-SIM-01"]
+
+[setup]
+loops = ["q1", "V1"]
+duration = 1.0
+
+[[checks]]
+requirement = "REQ-SIM-01"
+name = "completes"
+metric = "completed"
+comparator = "=="
+threshold = true
+
+[uncertainty]
+samples = 3
+pass_rate = 0.2
+
+[uncertainty.parameters]
+"onboard.iyy" = { distribution = "uniform", low = 0.9, high = 1.1 }
+"""
+
+
+def test_cli_campaign_and_member_replay(tmp_path):
+    path = tmp_path / "MC-CLI.toml"
+    path.write_text(CASE_TOML)
+    r = runner.invoke(app, ["campaign", str(path), "--seed", "4", "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert {"case", "seed", "samples", "checks", "members", "worst"} <= set(d) and d["samples"] == 3
+    assert set(d["checks"][0]) >= {"requirement", "name", "pass_rate", "ci", "passed"}
+    assert set(d["members"][0]) == {"k", "params", "passed", "reason"}
+    # 2 of 2 passes cannot show a 0.2 rate at 95 %: the lower bound 0.158 -> exit 1
+    r = runner.invoke(app, ["campaign", str(path), "--seed", "4", "--samples", "2"])
+    assert r.exit_code == 1 and "Clopper-Pearson" in r.stdout and "[ 15.8, 100.0]" in r.stdout
+    r = runner.invoke(app, ["run", str(path), "--member", "1", "--seed", "4", "--out", str(tmp_path / "m1")])
+    rec = json.loads((tmp_path / "m1" / "results.json").read_text())["cases"][0]
+    assert "[member 1 of seed 4]" in rec["title"] and rec["verdict"] == "PASS"
+    plain = tmp_path / "plain.toml"
+    plain.write_text(CASE_TOML.split("[uncertainty]")[0])
+    for args in (["campaign", str(plain)], ["run", str(plain), "--member", "0"], ["campaign", "NO-SUCH-CASE"],
+                 ["campaign", str(path), "--samples", "0"]):
+        r = runner.invoke(app, args)
+        assert r.exit_code == 2, (args, r.output)
+
+
+def test_the_laws_estimate_the_elevator_acceleration_with_the_onboard_elevator():
+    """(3.69) inverts L_eta eta'' with eta'' = K0 (eta_cmd - eta) - K1 eta' of the on-board elevator model:
+    the feedthrough scales with its K0 = w0^2 and not with the flown elevator's."""
+    from dataclasses import replace
+
+    from f16verify.sim.linearise import jacobians
+
+    base = jacobians(Scenario(loops=("gamma3", "V1"), duration=1.0)).D_u[0, 0]
+    fast = replace(ELEVATOR, w0=2 * ELEVATOR.w0)
+    onboard = jacobians(Scenario(loops=("gamma3", "V1"), duration=1.0, onboard_elevator=fast)).D_u[0, 0]
+    flown = jacobians(Scenario(loops=("gamma3", "V1"), duration=1.0, elevator=fast, onboard_elevator=ELEVATOR)).D_u[0, 0]
+    assert onboard / base == pytest.approx(4.0, rel=1e-6)
+    assert flown == pytest.approx(base, rel=1e-9)
