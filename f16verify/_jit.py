@@ -17,6 +17,12 @@ other modules, so an edited helper could leave a stale compiled caller behind.  
 therefore lives in a folder named after a hash of every kernel source file of the package
 (:func:`kernel_sources`): any change gives a fresh folder.  ``NUMBA_CACHE_DIR`` set by the
 user wins over the default folder.
+
+One rule for kernel code: never keep a record of a temporary array (``np.zeros(1, dtype)[0]``
+inside a compiled function).  numba frees the array once the array variable is dead, the
+record does not keep it alive, and the next allocation of the same size reuses the memory: two
+such records alias each other (measured).  Allocate one array and pass ``arr[0]``, ``arr[1]``
+where they are used, so the array stays alive (``tests/test_jit_cache.py`` checks the sources).
 """
 from __future__ import annotations
 

@@ -83,3 +83,55 @@ def test_a_new_version_keeps_only_the_most_recent_other_caches(tmp_path):
     kept = sorted(p.name for p in tmp_path.iterdir())
     assert kept == sorted([d.name for d in old[-_jit.KEEP_CACHES:]] + ["stability"])
     assert sorted(removed) == sorted(old[:-_jit.KEEP_CACHES])
+
+
+def test_no_kernel_keeps_a_record_of_a_temporary_array():
+    """``np.zeros(1, dtype)[0]`` inside a compiled function is a use-after-free in numba (the
+    record does not keep its array alive; two such records were measured to alias)."""
+    import ast
+    from pathlib import Path
+
+    import f16verify
+
+    root = Path(f16verify.__file__).parent
+    bad = []
+    for sub in ("plant", "fcs", "sim"):
+        for path in sorted((root / sub).glob("*.py")):
+            tree = ast.parse(path.read_text())
+            for fn in ast.walk(tree):
+                if not isinstance(fn, ast.FunctionDef):
+                    continue
+                jit = any((isinstance(d, ast.Name) and d.id == "njit") or
+                          (isinstance(d, ast.Call) and getattr(d.func, "id", "") == "njit") for d in fn.decorator_list)
+                if not jit:
+                    continue
+                for node in ast.walk(fn):
+                    if (isinstance(node, ast.Subscript) and isinstance(node.value, ast.Call)
+                            and getattr(node.value.func, "attr", "") in ("zeros", "empty", "ones")):
+                        bad.append(f"{path.name}:{node.lineno} in {fn.name}")
+    assert not bad, bad
+
+
+def test_records_of_one_live_array_do_not_alias():
+    import numpy as np
+
+    from f16verify._jit import ensure_kernels, njit
+    from f16verify.plant.aircraft import QUANTITY_DTYPE
+
+    ensure_kernels()
+
+    @njit
+    def two():
+        qv = np.zeros(2, QUANTITY_DTYPE)
+        _set(qv[0], 1.0)
+        _set(qv[1], 2.0)
+        other = np.zeros(2, QUANTITY_DTYPE)  # an allocation of the same size while qv is in use
+        _set(other[0], 7.0)
+        _set(other[1], 8.0)
+        return qv[0].V, qv[1].V, other[0].V
+
+    @njit
+    def _set(rec, v):
+        rec.V = v
+
+    assert two() == (1.0, 2.0, 7.0)

@@ -117,24 +117,24 @@ def qdot_analytical(nu_qdot, q, p, tabs):
     on the segment where the residual changes sign.  Outside the tabulated range the nearest end
     is returned with ``ok = False`` (spec 5.4.1).
     """
-    scratch = np.zeros(1, A.COEF_DTYPE)[0]
+    scratch = np.zeros(1, A.COEF_DTYPE)  # a live array; its record scratch[0] (see _jit.py)
     qbar_sc = q.qbar * p.wing_area * p.chord
     target = (p.iyy * nu_qdot - q.T * p.z_tp) / qbar_sc
     a_deg = q.alpha / _RAD
     qhat, arm, use_el = q.qhat, p.cg_arm, p.use_eta_el
     segs = tabs.grid[T.G_DH3]
-    f_lo = _cm_at(tabs, a_deg, segs[0], qhat, arm, use_el, scratch) - target
+    f_lo = _cm_at(tabs, a_deg, segs[0], qhat, arm, use_el, scratch[0]) - target
     best_eta, best_f = segs[0], abs(f_lo)
     for k in range(T.N_DH3 - 1):
         e0, e1 = segs[k], segs[k + 1]
-        f_hi = _cm_at(tabs, a_deg, e1, qhat, arm, use_el, scratch) - target
+        f_hi = _cm_at(tabs, a_deg, e1, qhat, arm, use_el, scratch[0]) - target
         if abs(f_hi) < best_f:
             best_eta, best_f = e1, abs(f_hi)
         if f_lo == 0.0:
             return e0 * _RAD, True
         if f_lo * f_hi <= 0.0:
             em = 0.5 * (e0 + e1)
-            f_m = _cm_at(tabs, a_deg, em, qhat, arm, use_el, scratch) - target
+            f_m = _cm_at(tabs, a_deg, em, qhat, arm, use_el, scratch[0]) - target
             hseg = e1 - e0
             # f(s) = c0 + c1 s + c2 s^2 on s = eta - e0 through (0, f_lo), (h/2, f_m), (h, f_hi)
             c0 = f_lo

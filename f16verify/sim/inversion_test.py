@@ -95,8 +95,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
     """
     n = nu.shape[0]
     x = x0.copy()
-    q_ob, q_pl = np.zeros(1, AC.QUANTITY_DTYPE)[0], np.zeros(1, AC.QUANTITY_DTYPE)[0]
-    work = np.zeros(1, AC.QUANTITY_DTYPE)[0]
+    rec = np.zeros(3, AC.QUANTITY_DTYPE)  # on-board, plant, RK4 scratch: records of a live array (see _jit.py)
     kk, tmp = np.empty((4, AC.N_STATE)), np.empty(AC.N_STATE)
     eta_1, eta_2, eta_3 = u0[0], u0[0], u0[0]  # eta_{k-1}, eta_{k-2}, eta_{k-3}
     dth_1 = u0[1]
@@ -105,13 +104,13 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
         if rate_mode == RATE_DIFFERENCE:
             eta_rate = (eta_1 - eta_2) / hs
             eta_acc = (eta_1 - 2.0 * eta_2 + eta_3) / (hs * hs)
-        st, bad = AC.evaluate(x, eta_1, dth_1, eta_rate, p_ob, tabs_ob, eng, True, mode, q_ob)
+        st, bad = AC.evaluate(x, eta_1, dth_1, eta_rate, p_ob, tabs_ob, eng, True, mode, rec[0])
         if st != E.OK:
             return InversionStatus(k - 1, st, bad, k * hs)
         ok = True
         eta_k, dth_k = eta_1, dth_1
         if code == _V1:
-            dth_k = loop_law(code, nu[k], q_ob, p_ob, 0.0, False)
+            dth_k = loop_law(code, nu[k], rec[0], p_ob, 0.0, False)
         elif rate_mode == RATE_IMPLICIT and method == ALLOCATION:
             # solve r(d) = eta_cmd(rate = d/hs) - eta_{k-1} - d = 0 by secant iteration
             d_prev = eta_1 - eta_2
@@ -119,12 +118,12 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             db, rb = 0.0, 0.0
             for it in range(8):
                 d = 0.0 if it == 0 else (d_prev if it == 1 else db - rb * (db - da) / (rb - ra))
-                if it > 0:  # d = 0: q_ob is the evaluation above (eta_rate 0)
-                    st, bad = AC.evaluate(x, eta_1, dth_1, d / hs, p_ob, tabs_ob, eng, True, mode, q_ob)
+                if it > 0:  # d = 0: rec[0] is the evaluation above (eta_rate 0)
+                    st, bad = AC.evaluate(x, eta_1, dth_1, d / hs, p_ob, tabs_ob, eng, True, mode, rec[0])
                     if st != E.OK:
                         break
-                out = loop_law(code, nu[k], q_ob, p_ob, (d - d_prev) / (hs * hs), False)
-                e_cmd, ok = qdot_allocation(out, q_ob, p_ob)
+                out = loop_law(code, nu[k], rec[0], p_ob, (d - d_prev) / (hs * hs), False)
+                e_cmd, ok = qdot_allocation(out, rec[0], p_ob)
                 r = e_cmd - eta_1 - d
                 da, ra, db, rb = db, rb, d, r
                 eta_k = e_cmd
@@ -133,26 +132,26 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             if st != E.OK:
                 return InversionStatus(k - 1, st, bad, k * hs)
         else:
-            out = loop_law(code, nu[k], q_ob, p_ob, eta_acc, False)
+            out = loop_law(code, nu[k], rec[0], p_ob, eta_acc, False)
             if method == ANALYTICAL:
-                eta_k, ok = qdot_analytical(out, q_ob, p_ob, tabs_ob)
+                eta_k, ok = qdot_analytical(out, rec[0], p_ob, tabs_ob)
             else:
-                eta_k, ok = qdot_allocation(out, q_ob, p_ob)
+                eta_k, ok = qdot_allocation(out, rec[0], p_ob)
         # plant quantities just before (u_{k-1}) and after (u_k) the input update at t_k
-        st, bad = AC.evaluate(x, eta_1, dth_1, 0.0, p_pl, tabs_pl, eng, False, plant_mode, q_pl)
+        st, bad = AC.evaluate(x, eta_1, dth_1, 0.0, p_pl, tabs_pl, eng, False, plant_mode, rec[1])
         if st != E.OK:
             return InversionStatus(k - 1, st, bad, k * hs)
         row = log[k]
-        row.alpha_dot_before, row.gamma_dot_before, row.nz_before = q_pl.alpha_dot, q_pl.gamma_dot, q_pl.nz
-        st, bad = AC.state_derivative(x, eta_k, dth_k, p_pl, tabs_pl, eng, plant_mode, q_pl, kk[0])  # RK4 stage 1
+        row.alpha_dot_before, row.gamma_dot_before, row.nz_before = rec[1].alpha_dot, rec[1].gamma_dot, rec[1].nz
+        st, bad = AC.state_derivative(x, eta_k, dth_k, p_pl, tabs_pl, eng, plant_mode, rec[1], kk[0])  # RK4 stage 1
         if st != E.OK:
             return InversionStatus(k - 1, st, bad, k * hs)
         row.t, row.nu = k * hs, nu[k]
         row.V, row.alpha, row.q, row.theta, row.h = x[AC.IV], x[AC.IALPHA], x[AC.IQ], x[AC.ITHETA], x[AC.IH]
-        row.gamma, row.nz, row.de, row.dth = q_pl.gamma, q_pl.nz, eta_k, dth_k
-        row.q_dot, row.V_dot = q_pl.q_dot, q_pl.V_dot
+        row.gamma, row.nz, row.de, row.dth = rec[1].gamma, rec[1].nz, eta_k, dth_k
+        row.q_dot, row.V_dot = rec[1].q_dot, rec[1].V_dot
         row.inversion_flag = not ok
-        st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, work, kk, tmp)
+        st, bad = _rk4_plant(x, eta_k, dth_k, hs, p_pl, tabs_pl, eng, plant_mode, rec[2], kk, tmp)
         if st != E.OK:
             return InversionStatus(k, st, bad, (k + 1) * hs)
         eta_3, eta_2, eta_1, dth_1 = eta_2, eta_1, eta_k, dth_k

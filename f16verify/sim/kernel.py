@@ -149,18 +149,18 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
     xs = x0.copy()
     kk = np.empty((4, nx))  # the four stage derivatives
     tmp = np.empty(nx)
-    qv_ob, qv_pl = np.zeros(1, AC.QUANTITY_DTYPE)[0], np.zeros(1, AC.QUANTITY_DTYPE)[0]
+    qv = np.zeros(2, AC.QUANTITY_DTYPE)  # on-board, plant: records of a live array (see _jit.py)
     y = np.zeros(3)
     scratch_log = np.zeros(N_SLOTS, SLOT_LOG_DTYPE)  # stages 2-4 are not logged
     eta_prev = m.trim_elevator
     flags = 0
     for k in range(n_steps + 1):
         t = k * dt
-        st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(xs, cmds[k, 0], m, eta_prev, qv_ob, qv_pl, y,
+        st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(xs, cmds[k, 0], m, eta_prev, qv[0], qv[1], y,
                                                                slot_log[k], kk[0])
         if st != E.OK:
             return RunStatus(k - 1, st, bad, t, flags)
-        _log_row(log[k], t, xs, plant_record(m, qv_ob, qv_pl), eta_cmd, dth_cmd, m, ok)
+        _log_row(log[k], t, xs, plant_record(m, qv[0], qv[1]), eta_cmd, dth_cmd, m, ok)
         if not ok:
             flags += 1
         if k == n_steps:
@@ -168,8 +168,8 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
         eta_prev = eta_cmd
         for stage in range(3):  # stages 2-4; commands at t_k + dt/2 (twice) and t_k + dt
             stage_state(xs, kk[stage], STAGE_C[stage], dt, tmp)
-            st, bad, eta_prev, _, _ = closed_loop_derivative(tmp, cmds[k, 1 if stage < 2 else 2], m, eta_prev, qv_ob,
-                                                             qv_pl, y, scratch_log, kk[stage + 1])
+            st, bad, eta_prev, _, _ = closed_loop_derivative(tmp, cmds[k, 1 if stage < 2 else 2], m, eta_prev, qv[0],
+                                                             qv[1], y, scratch_log, kk[stage + 1])
             if st != E.OK:
                 return RunStatus(k, st, bad, t + dt, flags)
         if not combine(xs, kk, dt):

@@ -83,12 +83,12 @@ def loop_jacobian(z0, steps, nx, nr, m, jac, f0):
     one-sided difference.  Writes ``jac`` (rows: dx then outputs) and ``f0``; returns
     (status, index of the variable whose both sides failed or -1).
     """
-    qv_ob, qv_pl = np.zeros(1, AC.QUANTITY_DTYPE)[0], np.zeros(1, AC.QUANTITY_DTYPE)[0]
+    qv = np.zeros(2, AC.QUANTITY_DTYPE)  # on-board, plant: records of a live array (see _jit.py)
     y = np.zeros(3)
     slog = np.zeros(N_SLOTS, SLOT_LOG_DTYPE)
     dx = np.zeros(nx)
     out = np.zeros(N_OUT)
-    st = _evaluate(z0, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, f0)
+    st = _evaluate(z0, nx, nr, m, qv[0], qv[1], y, slog, dx, out, f0)
     if st != E.OK:
         return st, -1
     fp = np.empty(f0.shape[0])
@@ -97,9 +97,9 @@ def loop_jacobian(z0, steps, nx, nr, m, jac, f0):
     for j in range(z0.shape[0]):
         h = steps[j]
         z[j] = z0[j] + h
-        sp = _evaluate(z, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, fp)
+        sp = _evaluate(z, nx, nr, m, qv[0], qv[1], y, slog, dx, out, fp)
         z[j] = z0[j] - h
-        sm = _evaluate(z, nx, nr, m, qv_ob, qv_pl, y, slog, dx, out, fm)
+        sm = _evaluate(z, nx, nr, m, qv[0], qv[1], y, slog, dx, out, fm)
         z[j] = z0[j]
         if sp == E.OK and sm == E.OK:
             for i in range(f0.shape[0]):
