@@ -212,3 +212,21 @@ def test_the_laws_estimate_the_elevator_acceleration_with_the_onboard_elevator()
     flown = jacobians(Scenario(loops=("gamma3", "V1"), duration=1.0, elevator=fast, onboard_elevator=ELEVATOR)).D_u[0, 0]
     assert onboard / base == pytest.approx(4.0, rel=1e-6)
     assert flown == pytest.approx(base, rel=1e-9)
+
+
+def test_aerodynamic_uncertainty_of_plant_and_onboard_model():
+    raw = _case(parameters={"plant.cm_scale": {"distribution": "uniform", "low": 0.9, "high": 1.1},
+                            "onboard.cz_bias": {"distribution": "uniform", "low": -0.01, "high": 0.01},
+                            "onboard.cm_eta_scale": {"distribution": "uniform", "low": 0.8, "high": 1.2}})
+    c = case_from_dict(raw)
+    assert {p.name: p.kind for p in c.uncertainty.parameters}["onboard.cz_bias"] == "offset"
+    mc, values = member_case(c, 2, 1)
+    sc = mc.runs[0].scenario
+    assert sc.plant.constants.aero.cm_scale == pytest.approx(values["plant.cm_scale"], rel=1e-12)
+    assert sc.plant.constants.aero.cz_bias == 0.0 and sc.onboard.constants.aero.cm_scale == 1.0
+    assert sc.onboard.constants.aero.cz_bias == pytest.approx(values["onboard.cz_bias"], rel=1e-12)
+    assert sc.onboard.constants.aero.cm_eta_scale == pytest.approx(values["onboard.cm_eta_scale"], rel=1e-12)
+    with pytest.raises(CaseError):  # a bias is nominally zero: no factor
+        case_from_dict(_case(parameters={"plant.cm_bias": {"distribution": "uniform", "low": 0.9, "high": 1.1,
+                                                           "kind": "factor"}}))
+    assert fly_member(c, 2, 1)["checks"][0]["verdict"] in ("PASS", "FAIL")

@@ -28,6 +28,7 @@ spline surface for ``SMOOTH`` (which is how the plant flies the smooth tables,
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -272,3 +273,86 @@ def coefficient_grid(tab, grid, sc, alphas_deg, etas_deg, qhat, cg_arm, use_eta_
         for j in range(etas_deg.shape[0]):
             coefficients_kernel(tab, grid, sc, alphas_deg[i], etas_deg[j], qhat, cg_arm, use_eta_el, True, mode,
                                 out[i, j])
+
+
+# ----------------------------------------------------------------------- model uncertainty
+class AeroPerturbation(NamedTuple):
+    """Scale and bias of the total coefficients and of their elevator and pitch-rate parts
+    (beyond the thesis; uncertainty campaigns, issue 12).  Per coefficient C of (C_X, C_Z, C_m):
+
+        C' = s [C(a, 0, 0) + s_eta (C(a, e, 0) - C(a, 0, 0)) + s_q (C(a, e, q) - C(a, e, 0))] + b
+
+    with C(a, e, q) the coefficient at alpha, elevator and q_hat as built up (2.29)-(2.33) on
+    the model's surface; the partials follow (the bias shifts the value only).  The nominal
+    record (all scales 1, biases 0) leaves the kernels untouched.
+    """
+
+    cx_scale: float = 1.0
+    cz_scale: float = 1.0
+    cm_scale: float = 1.0
+    cx_bias: float = 0.0
+    cz_bias: float = 0.0
+    cm_bias: float = 0.0
+    cx_eta_scale: float = 1.0
+    cz_eta_scale: float = 1.0
+    cm_eta_scale: float = 1.0
+    cx_q_scale: float = 1.0
+    cz_q_scale: float = 1.0
+    cm_q_scale: float = 1.0
+
+    @property
+    def active(self) -> bool:
+        return self != AeroPerturbation()
+
+
+NOMINAL_AERO = AeroPerturbation()
+
+
+@njit(inline="always")
+def _mix(a0, a1, a2, s, se, sq):
+    """s (a0 + se (a1 - a0) + sq (a2 - a1)): base, elevator and pitch-rate parts scaled."""
+    return s * (a0 + se * (a1 - a0) + sq * (a2 - a1))
+
+
+@njit(inline="always")
+def _mix_eta(a1, a2, s, se, sq):
+    """The same for an elevator partial: the base part does not depend on the elevator."""
+    return s * (se * a1 + sq * (a2 - a1))
+
+
+@njit
+def perturb_coefficients(tab, grid, sc, alpha_deg, eta_deg, qhat, cg_arm, use_eta_el, want_derivs, mode, pa, out):
+    """Apply the :class:`AeroPerturbation` ``pa`` (as a tuple) to the record ``out`` that
+    :func:`coefficients_kernel` filled at (alpha_deg, eta_deg, qhat) in ``mode``."""
+    parts = np.zeros(2, COEF_DTYPE)  # C(a, 0, 0) and C(a, e, 0); records of a live array (see _jit.py)
+    coefficients_kernel(tab, grid, sc, alpha_deg, 0.0, 0.0, cg_arm, use_eta_el, want_derivs, mode, parts[0])
+    coefficients_kernel(tab, grid, sc, alpha_deg, eta_deg, 0.0, cg_arm, use_eta_el, want_derivs, mode, parts[1])
+    _mix_into(parts[0], parts[1], want_derivs, pa, out)
+
+
+@njit
+def _mix_into(r0, r1, want_derivs, pa, out):
+    """``out`` (the full C(a, e, q)) <- the perturbed coefficients from the parts r0, r1."""
+    sx, sz, sm, bx, bz, bm, ex, ez, em, qx, qz, qm = pa
+    out.CX = _mix(r0.CX, r1.CX, out.CX, sx, ex, qx) + bx
+    out.CZ = _mix(r0.CZ, r1.CZ, out.CZ, sz, ez, qz) + bz
+    out.Cm = _mix(r0.Cm, r1.Cm, out.Cm, sm, em, qm) + bm
+    if not want_derivs:
+        return
+    out.CX_alpha = _mix(r0.CX_alpha, r1.CX_alpha, out.CX_alpha, sx, ex, qx)
+    out.CZ_alpha = _mix(r0.CZ_alpha, r1.CZ_alpha, out.CZ_alpha, sz, ez, qz)
+    out.Cm_alpha = _mix(r0.Cm_alpha, r1.Cm_alpha, out.Cm_alpha, sm, em, qm)
+    out.CX_alpha2 = _mix(r0.CX_alpha2, r1.CX_alpha2, out.CX_alpha2, sx, ex, qx)
+    out.CZ_alpha2 = _mix(r0.CZ_alpha2, r1.CZ_alpha2, out.CZ_alpha2, sz, ez, qz)
+    out.Cm_alpha2 = _mix(r0.Cm_alpha2, r1.Cm_alpha2, out.Cm_alpha2, sm, em, qm)
+    out.CX_eta = _mix_eta(r1.CX_eta, out.CX_eta, sx, ex, qx)
+    out.CZ_eta = _mix_eta(r1.CZ_eta, out.CZ_eta, sz, ez, qz)
+    out.Cm_eta = _mix_eta(r1.Cm_eta, out.Cm_eta, sm, em, qm)
+    out.CX_eta2 = _mix_eta(r1.CX_eta2, out.CX_eta2, sx, ex, qx)
+    out.CZ_eta2 = _mix_eta(r1.CZ_eta2, out.CZ_eta2, sz, ez, qz)
+    out.Cm_eta2 = _mix_eta(r1.Cm_eta2, out.Cm_eta2, sm, em, qm)
+    out.CX_alpha_eta = _mix_eta(r1.CX_alpha_eta, out.CX_alpha_eta, sx, ex, qx)
+    out.CZ_alpha_eta = _mix_eta(r1.CZ_alpha_eta, out.CZ_alpha_eta, sz, ez, qz)
+    out.Cm_alpha_eta = _mix_eta(r1.Cm_alpha_eta, out.Cm_alpha_eta, sm, em, qm)
+    out.CX_qhat = sx * qx * out.CX_qhat  # d/dq_hat: only the pitch-rate part depends on q_hat
+    out.CZ_qhat = sz * qz * out.CZ_qhat

@@ -46,6 +46,8 @@ class AircraftParams(NamedTuple):
     lift_damping: bool
     elevator_acceleration_lift: bool
     elevator_rate_lift: bool
+    aero: tuple = tuple(A.NOMINAL_AERO)  # the AeroPerturbation's 12 numbers (issue 12)
+    aero_active: bool = False  # False: the nominal coefficients (no extra evaluation)
 
 
 # The quantity record written by ``evaluate`` (the "sensor block" of Fig. 35), SI and rad; the
@@ -102,6 +104,9 @@ class AircraftConstants:
     # elevator rate back into the elevator command through the q1 reference model (n_z RD-1,
     # gamma RD-2): with the Table 1 actuator the real loop has an unstable elevator mode.
     elevator_rate_lift: bool = True
+    # scale and bias of the coefficients and of their elevator / pitch-rate parts (beyond the
+    # thesis: model uncertainty of the plant or of the on-board model, issue 12)
+    aero: A.AeroPerturbation = A.NOMINAL_AERO
 
     @property
     def cg_arm(self) -> float:
@@ -114,7 +119,8 @@ class AircraftConstants:
         return AircraftParams(float(self.mass), float(self.wing_area), float(self.chord), float(self.iyy),
                               float(self.cg_arm), float(self.z_tp), float(self.g), bool(self.use_eta_el),
                               bool(self.lift_damping), bool(self.elevator_acceleration_lift),
-                              bool(self.elevator_rate_lift))
+                              bool(self.elevator_rate_lift), tuple(float(v) for v in self.aero),
+                              bool(self.aero.active))
 
 
 @njit
@@ -167,6 +173,9 @@ def evaluate(x, eta, dth, eta_dot, p, tabs, eng, want_derivs, mode, out):
     e_deg = min(max(eta * 57.29577951308232, -25.0), 25.0)
     A.coefficients_kernel(tabs.tab, tabs.grid, tabs.smooth, alpha * 57.29577951308232, e_deg, qhat, p.cg_arm,
                           p.use_eta_el, want_derivs, mode, out)
+    if p.aero_active:
+        A.perturb_coefficients(tabs.tab, tabs.grid, tabs.smooth, alpha * 57.29577951308232, e_deg, qhat, p.cg_arm,
+                               p.use_eta_el, want_derivs, mode, p.aero, out)
     sa, ca = math.sin(alpha), math.cos(alpha)
     gamma = theta - alpha
     sg, cg = math.sin(gamma), math.cos(gamma)
@@ -355,6 +364,10 @@ class F16:
         qhat = q * self.constants.chord / (2.0 * speed)
         A.coefficients_kernel(self.tables.tab, self.tables.grid, self.tables.smooth, a_deg, e_deg, qhat,
                               self.constants.cg_arm, self.constants.use_eta_el, derivatives, mode, out)
+        if self.constants.aero.active:
+            A.perturb_coefficients(self.tables.tab, self.tables.grid, self.tables.smooth, a_deg, e_deg, qhat,
+                                   self.constants.cg_arm, self.constants.use_eta_el, derivatives, mode,
+                                   tuple(float(v) for v in self.constants.aero), out)
         return out
 
     def coefficients(self, alpha: float, elevator: float, q: float, speed: float) -> tuple[float, float, float]:

@@ -12,7 +12,10 @@ the inversion may differ from their nominal values, separately::
     "elevator.w0" = { distribution = "truncnormal", mean = 1.0, std = 0.1, low = 0.8, high = 1.2 }
     "condition.speed" = { distribution = "uniform", low = -10.0, high = 10.0, kind = "offset" }   # m/s
 
-Parameters (:data:`PARAMETERS`): mass, I_yy and x_cg of the plant and of the on-board model;
+Parameters (:data:`PARAMETERS`): mass, I_yy and x_cg of the plant and of the on-board model,
+and the scale and bias of their C_X, C_Z, C_m and of the coefficients' elevator and pitch-rate
+parts (``plant.cm_scale``, ``onboard.cz_bias``, ``onboard.cm_eta_scale``, ``plant.cx_q_scale``,
+...: :class:`~f16verify.plant.aerodynamics.AeroPerturbation`; biases are offsets);
 natural frequency, damping and rate limit of the elevator and throttle actuators (the flown
 actuators; the laws' elevator-acceleration estimate keeps the nominal elevator); the trim speed
 and altitude.  ``kind = "factor"``
@@ -34,6 +37,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import CaseError
+from ..plant.aerodynamics import AeroPerturbation
 from ..sim.scenario import ActuatorTest, InversionScenario, Scenario
 
 # name -> (group, field): what the parameter changes
@@ -46,6 +50,9 @@ PARAMETERS = {
     "throttle.rate_limit": ("throttle", "rate"),
     "condition.speed": ("condition", "speed"), "condition.altitude": ("condition", "altitude"),
 }
+# scale and bias of C_X, C_Z, C_m and of their elevator and pitch-rate parts (plant.AeroPerturbation)
+AERO_FIELDS = tuple(AeroPerturbation._fields)
+PARAMETERS.update({f"{model}.{f}": (model, f) for model in ("plant", "onboard") for f in AERO_FIELDS})
 DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "truncnormal": ("mean", "std", "low", "high")}
 KINDS = ("factor", "offset")
 MAX_SAMPLES = 100_000
@@ -138,9 +145,12 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
         dist = entry.get("distribution")
         if dist not in DISTRIBUTIONS:
             raise ctx.error(f"{where}.distribution", f"unknown distribution {dist!r}; valid: {', '.join(DISTRIBUTIONS)}")
-        pkind = entry.get("kind", "factor")
+        is_bias = name.endswith("_bias")
+        pkind = entry.get("kind", "offset" if is_bias else "factor")
         if pkind not in KINDS:
             raise ctx.error(f"{where}.kind", f"unknown kind {pkind!r}; valid: {', '.join(KINDS)}")
+        if is_bias and pkind != "offset":
+            raise ctx.error(f"{where}.kind", "a bias is nominally 0: it is an offset, not a factor")
         needed = DISTRIBUTIONS[dist]
         extra = sorted(set(entry) - set(needed) - {"distribution", "kind"})
         if extra:
@@ -187,7 +197,12 @@ def perturbed(run: Scenario | InversionScenario, spec: UncertaintySpec, values: 
         kind = by_name[name].kind
         if group in ("plant", "onboard"):
             base = nominal_plant if group == "plant" else nominal_onboard
-            (plant_c if group == "plant" else onboard_c)[fld] = _applied(getattr(base.constants, fld), value, kind)
+            target = plant_c if group == "plant" else onboard_c
+            if fld in AERO_FIELDS:
+                aero = target.get("aero", base.constants.aero)
+                target["aero"] = aero._replace(**{fld: _applied(getattr(base.constants.aero, fld), value, kind)})
+            else:
+                target[fld] = _applied(getattr(base.constants, fld), value, kind)
         elif group in acts:
             act = getattr(run, group)
             if fld == "rate":
