@@ -230,3 +230,15 @@ def test_aerodynamic_uncertainty_of_plant_and_onboard_model():
         case_from_dict(_case(parameters={"plant.cm_bias": {"distribution": "uniform", "low": 0.9, "high": 1.1,
                                                            "kind": "factor"}}))
     assert fly_member(c, 2, 1)["checks"][0]["verdict"] in ("PASS", "FAIL")
+
+
+def test_elevator_delay_is_an_offset_that_cannot_be_negative():
+    raw = _case(parameters={"elevator.delay": {"distribution": "uniform", "low": 0.04, "high": 0.08}})
+    mc, values = member_case(case_from_dict(raw), 3, 0)
+    assert mc.runs[0].scenario.elevator_delay == pytest.approx(values["elevator.delay"], rel=1e-12)
+    assert 0.04 <= values["elevator.delay"] <= 0.08
+    for bad in ({"distribution": "uniform", "low": -0.01, "high": 0.05},
+                {"distribution": "uniform", "low": 0.9, "high": 1.1, "kind": "factor"},
+                {"distribution": "normal", "mean": 0.05, "std": 0.01}):
+        with pytest.raises(CaseError):
+            case_from_dict(_case(parameters={"elevator.delay": bad}))

@@ -243,3 +243,23 @@ def test_elevator_w0_is_a_case_key():
     slow, fast = lag(), lag(elevator=replace(ELEVATOR, w0=2.0 * ELEVATOR.w0))
     assert slow > math.radians(0.2)
     assert 0.3 < fast / slow < 0.7
+
+
+def test_elevator_command_delay_costs_its_own_length_of_delay_margin():
+    """A pure delay tau before the elevator (second-order Pade) lowers the loop's delay margin at
+    the elevator command by tau, and the simulator flies it."""
+    sc = Scenario(loops=("q1", "V1"), duration=1.0)
+    base = analyse_real_loop(sc, ideal=False).margins["elevator"].delay_margin_s
+    for tau in (0.02, 0.05):
+        rl = analyse_real_loop(Scenario(loops=("q1", "V1"), duration=1.0, elevator_delay=tau, substeps=4), ideal=False)
+        assert {"delay_1", "delay_2"} <= set(rl.states)
+        assert base - rl.margins["elevator"].delay_margin_s == pytest.approx(tau, rel=0.05)
+    nominal = analyse_real_loop(sc, margins=False, ideal=False)
+    assert "delay_1" not in nominal.states  # no delay: the delay states feed nothing back
+    r = fly(Scenario(loops=("q1", "V1"), duration=3.0, elevator_delay=0.05,
+                     commands={"q1": Command(signals.step(0.5, 0.05))}))
+    assert r.completed and abs(r["q"][-1] - r["q"][0] - 0.05) < 0.005
+    with pytest.raises(Exception):
+        Scenario(loops=("q1",), duration=1.0, elevator_delay=-0.01)
+    with pytest.raises(Exception):
+        Scenario(loops=("q1",), duration=1.0, elevator_delay=0.03)  # under two steps of 0.02 s

@@ -56,7 +56,7 @@ def state_names(scenario: Scenario) -> list[str]:
     for s in range(len(scenario.slots)):
         for n in _SLOT_STATES:
             names.append(f"{loop_of.get(s, f'slot{s}')}_{n}")
-    return names
+    return names + ["delay_1", "delay_2"]
 
 
 @dataclass(frozen=True)

@@ -29,10 +29,11 @@ from .rk4 import STAGE_C, combine, stage_state
 
 I_ETA, I_ETA_RATE, I_DTH, I_DTH_RATE = range(AC.N_STATE, AC.N_STATE + 4)
 I_CTRL = AC.N_STATE + 4
-N_X = I_CTRL + N_SLOTS * N_CTRL_PER_SLOT
+I_DELAY = I_CTRL + N_SLOTS * N_CTRL_PER_SLOT  # the two states of the elevator-command delay
+N_X = I_DELAY + 2
 STATE_NAMES = AC.STATE_NAMES + ("eta", "eta_rate", "dth", "dth_rate") + tuple(
     f"slot{s}.{name}" for s in range(N_SLOTS)
-    for name in ("rm", "rm_d1", "rm_d2", "int_e", "int_e_d1", "int_e_d2"))
+    for name in ("rm", "rm_d1", "rm_d2", "int_e", "int_e_d1", "int_e_d2")) + ("delay_1", "delay_2")
 assert len(STATE_NAMES) == N_X
 
 # one record per sample: the signals of the simulation result (SI, rad)
@@ -59,6 +60,7 @@ class ClosedLoop(NamedTuple):
     trim_elevator: float  # [rad] commanded while no loop commands the elevator
     trim_throttle: float  # commanded while no loop commands the throttle
     onboard_elevator: ActuatorParams  # the actuator model of the laws' elevator acceleration (3.69)
+    elevator_delay: float = 0.0  # [s] pure delay of the elevator command (second-order Pade), 0: none
     plant_is_onboard: bool = False  # the plant's values are the on-board model's: one evaluation serves both
 
 
@@ -75,6 +77,25 @@ class RunStatus(NamedTuple):
 @njit
 def _clamp(u, p):
     return min(max(u, p.u_min), p.u_max)
+
+
+@njit
+def delayed_command(xs, cmd, m, dx):
+    """The elevator command after the pure delay of ``m.elevator_delay`` (beyond the thesis).
+
+    Second-order Pade approximation of exp(-s tau): with w1 = cmd / D(s), D = 1 + s tau/2 +
+    s^2 tau^2/12, the delayed command is cmd - tau w1' (states w1, w2 = w1').  Writes the
+    derivatives of the two delay states into ``dx`` (zero without a delay).
+    """
+    tau = m.elevator_delay
+    if tau <= 0.0:
+        dx[I_DELAY] = 0.0
+        dx[I_DELAY + 1] = 0.0
+        return cmd
+    w1, w2 = xs[I_DELAY], xs[I_DELAY + 1]
+    dx[I_DELAY] = w2
+    dx[I_DELAY + 1] = 12.0 / (tau * tau) * (cmd - w1) - 6.0 / tau * w2
+    return cmd - tau * w2
 
 
 @njit
@@ -104,10 +125,12 @@ def closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, 
         return st, bad, 0.0, 0.0, True
     _, eta_acc = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd_prev, m.onboard_elevator)
     # (2)-(3) loops, hedge, reference models, integrators
-    eta_cmd, dth_cmd, ok = controller_stage(xs[I_CTRL:], ext_cmd, m.slots, m.law, qv_ob, m.onboard, m.onboard_tables,
-                                            eta_acc, m.trim_elevator, m.trim_throttle, y, dx[I_CTRL:], slog)
-    # (4) actuators
-    dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], eta_cmd, m.elevator)
+    eta_cmd, dth_cmd, ok = controller_stage(xs[I_CTRL:I_DELAY], ext_cmd, m.slots, m.law, qv_ob, m.onboard,
+                                            m.onboard_tables, eta_acc, m.trim_elevator, m.trim_throttle, y,
+                                            dx[I_CTRL:I_DELAY], slog)
+    # (4) actuators (the elevator behind the command delay, if any)
+    dx[I_ETA], dx[I_ETA_RATE] = actuator_derivative(eta, xs[I_ETA_RATE], delayed_command(xs, eta_cmd, m, dx),
+                                                    m.elevator)
     dx[I_DTH], dx[I_DTH_RATE] = actuator_derivative(dth, xs[I_DTH_RATE], dth_cmd, m.throttle)
     # (5) plant ("truth"): equations of motion (2.34)-(2.39)
     if not m.plant_is_onboard:

@@ -58,7 +58,8 @@ def broken_loop_derivative(xs, r, u, m, qv_ob, qv_pl, y, slog, dx, out):
         return st
     eta = min(max(xs[K.I_ETA], m.elevator.u_min), m.elevator.u_max)
     dth = min(max(xs[K.I_DTH], m.throttle.u_min), m.throttle.u_max)
-    dx[K.I_ETA], dx[K.I_ETA_RATE] = actuator_derivative(eta, xs[K.I_ETA_RATE], u[0], m.elevator)
+    dx[K.I_ETA], dx[K.I_ETA_RATE] = actuator_derivative(eta, xs[K.I_ETA_RATE], K.delayed_command(xs, u[0], m, dx),
+                                                        m.elevator)
     dx[K.I_DTH], dx[K.I_DTH_RATE] = actuator_derivative(dth, xs[K.I_DTH_RATE], u[1], m.throttle)
     out[0], out[1] = eta_cmd, dth_cmd
     pl = K.plant_record(m, qv_ob, qv_pl)

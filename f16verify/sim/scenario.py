@@ -261,6 +261,9 @@ class Scenario(ModelSetup):
     onboard_elevator : Actuator or None
         The elevator model the laws' elevator acceleration eta'' is estimated with (3.69); None:
         the flown elevator (an uncertainty campaign keeps the nominal one when the flown differs).
+    elevator_delay : float
+        Pure delay of the elevator command [s] before the actuator (beyond the thesis: a
+        second-order Pade approximation in the closed loop and in its linearisation); 0: none.
     trim_point : TrimPoint or None
         A precomputed trim of ``plant`` at the condition (skips the trim).
 
@@ -296,6 +299,7 @@ class Scenario(ModelSetup):
     elevator: Actuator = ELEVATOR
     throttle: Actuator = THROTTLE
     onboard_elevator: Actuator | None = None
+    elevator_delay: float = 0.0
     trim_point: TrimPoint | None = None
     chain: tuple[str, ...] = field(init=False, repr=False, compare=False)
     velocity: bool = field(init=False, repr=False, compare=False)
@@ -319,6 +323,12 @@ class Scenario(ModelSetup):
         _steps(self.duration, self.dt / self.substeps, "duration")
         _one_of("rd2_integrator_on", self.rd2_integrator_on, RD2_INTEGRATOR)
         _flag("nz1_thesis_denominator", self.nz1_thesis_denominator)
+        set_(self, "elevator_delay", _finite("elevator_delay", self.elevator_delay))
+        if not 0.0 <= self.elevator_delay <= 1.0:
+            raise UsageError(f"elevator_delay must be in [0, 1] s, not {self.elevator_delay:g}")
+        if 0.0 < self.elevator_delay < 2.0 * self.step:  # Pade poles at |s| = sqrt(12)/tau: RK4 needs |s| h < ~2.6
+            raise UsageError(f"elevator_delay {self.elevator_delay:g} s is shorter than two integration steps "
+                             f"({self.step:g} s): raise substeps")
         if self.onboard_elevator is not None and (not isinstance(self.onboard_elevator, Actuator)
                                                   or self.onboard_elevator.ideal):
             raise UsageError("onboard_elevator must be a second-order Actuator (or None: the flown elevator)")

@@ -62,10 +62,11 @@ def prepare(scenario: Scenario) -> Prepared:
                          scenario.elevator.params, scenario.throttle.params, plant.params, plant.tables,
                          plant.surface_mode, onboard.params, onboard.tables, mode, plant.engine,
                          float(tp.elevator), float(tp.throttle), (scenario.onboard_elevator or scenario.elevator).params,
-                         same_values(plant, onboard, mode))
+                         float(scenario.elevator_delay), same_values(plant, onboard, mode))
     x0 = np.zeros(K.N_X)
     x0[:AC.N_STATE] = tp.state
     x0[K.I_ETA], x0[K.I_DTH] = tp.elevator, tp.throttle
+    x0[K.I_DELAY] = tp.elevator  # the delay line at rest on the trim command
     q0 = onboard.quantities(tp.state, tp.controls, 0.0, scenario.derivative_mode)
     y = np.zeros(3)
     trim_values = {}

@@ -16,6 +16,7 @@ Parameters (:data:`PARAMETERS`): mass, I_yy and x_cg of the plant and of the on-
 and the scale and bias of their C_X, C_Z, C_m and of the coefficients' elevator and pitch-rate
 parts (``plant.cm_scale``, ``onboard.cz_bias``, ``onboard.cm_eta_scale``, ``plant.cx_q_scale``,
 ...: :class:`~f16verify.plant.aerodynamics.AeroPerturbation`; biases are offsets);
+a pure delay of the elevator command (``elevator.delay`` [s], an offset);
 natural frequency, damping and rate limit of the elevator and throttle actuators (the flown
 actuators; the laws' elevator-acceleration estimate keeps the nominal elevator); the trim speed
 and altitude.  ``kind = "factor"``
@@ -45,7 +46,7 @@ PARAMETERS = {
     "plant.mass": ("plant", "mass"), "plant.iyy": ("plant", "iyy"), "plant.x_cg": ("plant", "x_cg"),
     "onboard.mass": ("onboard", "mass"), "onboard.iyy": ("onboard", "iyy"), "onboard.x_cg": ("onboard", "x_cg"),
     "elevator.w0": ("elevator", "w0"), "elevator.zeta": ("elevator", "zeta"),
-    "elevator.rate_limit": ("elevator", "rate"),
+    "elevator.rate_limit": ("elevator", "rate"), "elevator.delay": ("elevator", "delay"),
     "throttle.w0": ("throttle", "w0"), "throttle.zeta": ("throttle", "zeta"),
     "throttle.rate_limit": ("throttle", "rate"),
     "condition.speed": ("condition", "speed"), "condition.altitude": ("condition", "altitude"),
@@ -145,12 +146,12 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
         dist = entry.get("distribution")
         if dist not in DISTRIBUTIONS:
             raise ctx.error(f"{where}.distribution", f"unknown distribution {dist!r}; valid: {', '.join(DISTRIBUTIONS)}")
-        is_bias = name.endswith("_bias")
+        is_bias = name.endswith("_bias") or name == "elevator.delay"  # nominally zero: offsets
         pkind = entry.get("kind", "offset" if is_bias else "factor")
         if pkind not in KINDS:
             raise ctx.error(f"{where}.kind", f"unknown kind {pkind!r}; valid: {', '.join(KINDS)}")
         if is_bias and pkind != "offset":
-            raise ctx.error(f"{where}.kind", "a bias is nominally 0: it is an offset, not a factor")
+            raise ctx.error(f"{where}.kind", "a bias or a delay is nominally 0: it is an offset, not a factor")
         needed = DISTRIBUTIONS[dist]
         extra = sorted(set(entry) - set(needed) - {"distribution", "kind"})
         if extra:
@@ -166,6 +167,8 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
             raise ctx.error(where, f"low ({nums['low']:g}) must be below high ({nums['high']:g})")
         if dist == "truncnormal" and not nums["low"] <= nums["mean"] <= nums["high"]:
             raise ctx.error(f"{where}.mean", f"{nums['mean']:g} is outside [low, high]")
+        if name == "elevator.delay" and (dist == "normal" or nums["low"] < 0.0):
+            raise ctx.error(where, "a delay cannot be negative: give bounds low >= 0 (uniform or truncnormal)")
         if pkind == "factor":
             if dist == "normal":
                 raise ctx.error(f"{where}.distribution", "a factor needs bounds: use uniform or truncnormal")
@@ -203,6 +206,8 @@ def perturbed(run: Scenario | InversionScenario, spec: UncertaintySpec, values: 
                 target["aero"] = aero._replace(**{fld: _applied(getattr(base.constants.aero, fld), value, kind)})
             else:
                 target[fld] = _applied(getattr(base.constants, fld), value, kind)
+        elif name == "elevator.delay":
+            changes["elevator_delay"] = run.elevator_delay + value
         elif group in acts:
             act = getattr(run, group)
             if fld == "rate":
