@@ -191,6 +191,18 @@ def test_cli_campaign_and_member_replay(tmp_path):
     r = runner.invoke(app, ["run", str(path), "--member", "1", "--seed", "4", "--out", str(tmp_path / "m1")])
     rec = json.loads((tmp_path / "m1" / "results.json").read_text())["cases"][0]
     assert "[member 1 of seed 4]" in rec["title"] and rec["verdict"] == "PASS"
+    r = runner.invoke(app, ["campaign", str(path), "--samples", "3", "--worst-case", "--maxiter", "2", "--popsize", "2",
+                            "--json"])
+    w = json.loads(r.stdout)["worst_case"]
+    assert set(w) >= {"params", "margin", "evaluations", "checks"} and w["evaluations"] >= 2
+    text = ",".join(f"{k}={v!r}" for k, v in w["params"].items())
+    r = runner.invoke(app, ["run", str(path), "--params", text, "--out", str(tmp_path / "w")])
+    rec = json.loads((tmp_path / "w" / "results.json").read_text())["cases"][0]
+    assert "[parameters " in rec["title"]
+    r = runner.invoke(app, ["run", str(path), "--params", "onboard.iyy=5.0"])
+    assert r.exit_code == 2 and "outside its bounds" in r.output
+    r = runner.invoke(app, ["run", str(path), "--params", "onboard.iyy=1.0", "--member", "1"])
+    assert r.exit_code == 2
     plain = tmp_path / "plain.toml"
     plain.write_text(CASE_TOML.split("[uncertainty]")[0])
     for args in (["campaign", str(plain)], ["run", str(plain), "--member", "0"], ["campaign", "NO-SUCH-CASE"],
@@ -242,3 +254,28 @@ def test_elevator_delay_is_an_offset_that_cannot_be_negative():
                 {"distribution": "normal", "mean": 0.05, "std": 0.01}):
         with pytest.raises(CaseError):
             case_from_dict(_case(parameters={"elevator.delay": bad}))
+
+
+def test_worst_case_search_finds_the_worst_corner_and_can_be_flown_again(tmp_path):
+    from f16verify.verify.campaign import parse_values, worst_case_search
+
+    raw = copy.deepcopy(CASE)
+    raw["uncertainty"]["parameters"] = {"onboard.cm_scale": {"distribution": "uniform", "low": 0.7, "high": 1.3}}
+    raw["checks"] = [{"requirement": "REQ-SIM-01", "name": "q error", "metric": "max_abs",
+                      "params": {"signal": "q1.e"}, "comparator": "<", "threshold": 1.0, "unit": "deg/s"}]
+    c = case_from_dict(raw)
+    w = worst_case_search(c, seed=2, maxiter=3, popsize=4)
+    again = worst_case_search(c, seed=2, maxiter=3, popsize=4)
+    assert w == again  # seeded
+    sampled = run_campaign(c, 6, seed=2)
+    assert w["checks"][0]["margin"] <= min(m["checks"][0]["margin"] for m in
+                                           [fly_member(c, 2, k) for k in range(6)]) + 1e-12
+    # the worst on-board C_m error is one of the bounds
+    x = w["params"]["onboard.cm_scale"]
+    assert min(abs(x - 0.7), abs(x - 1.3)) < 0.05, x
+    text = ",".join(f"{k}={v!r}" for k, v in w["params"].items())
+    assert parse_values(c, text) == w["params"]
+    for bad in ("onboard.cm_scale=2.0", "onboard.cm_scale", "onboard.cz_scale=1.0", "onboard.cm_scale=x"):
+        with pytest.raises(Exception):
+            parse_values(c, bad)
+    assert sampled["samples"] == 6

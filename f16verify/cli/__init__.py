@@ -135,19 +135,29 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
         jobs: int = typer.Option(1, min=1, help="parallel worker processes"),
         member: Optional[int] = typer.Option(None, "--member", min=0,
                                              help="fly campaign member K of the case's [uncertainty] instead"),
-        seed: int = typer.Option(0, "--seed", min=0, help="the campaign's seed (with --member)")) -> None:
+        seed: int = typer.Option(0, "--seed", min=0, help="the campaign's seed (with --member)"),
+        params: Optional[str] = typer.Option(None, "--params", help="fly the case with these [uncertainty] values, "
+                                                                    "NAME=VALUE,... (e.g. a reported worst case)")) -> None:
     """Run the given cases (or one campaign member of each) and write their report."""
     from ..verify.cases import load_case, resolve
 
+    if member is not None and params is not None:
+        fail("--member and --params exclude each other")
     try:
         paths = [resolve(c) for c in cases]
-        if member is not None:
+        if member is not None or params is not None:
             for p in paths:
-                if load_case(p).uncertainty is None:
+                case = load_case(p)
+                if case.uncertainty is None:
                     fail(f"{p}: the case has no [uncertainty] table: no members to fly")
+                if params is not None:
+                    from ..verify.campaign import parse_values
+
+                    parse_values(case, params)  # validated here, before anything runs
     except F16VerifyError as exc:
         fail(str(exc))
-    _run_and_report(paths, out, pdf, jobs, None if member is None else (seed, member))
+    which = None if member is None else (seed, member)
+    _run_and_report(paths, out, pdf, jobs, which if params is None else ("values", params))
 
 
 @app.command("run-all")

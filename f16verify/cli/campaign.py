@@ -57,6 +57,14 @@ def _print(result: dict) -> None:
         typer.echo(f"      {reason}")
     if len(failed) > 10:
         typer.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
+    w = result.get("worst_case")
+    if w:
+        params = ",".join(f"{k}={v:.6g}" for k, v in w["params"].items())
+        typer.echo(f"  worst case after {w['evaluations']} evaluations (smallest relative margin {w['margin']:.3g}): "
+                   f"{params}")
+        for c in w["checks"]:
+            typer.echo(f"    {c['verdict']:<5} margin {c['margin']:+.3g}  {c['requirement']}: {c['name']}")
+        typer.echo(f"    fly it again: f16verify run {result['case']} --params {params}")
     typer.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
 
 
@@ -69,10 +77,16 @@ def register(app: typer.Typer) -> None:
                                                        help="members to fly (default: the case's uncertainty.samples)"),
                  seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams"),
                  jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes"),
+                 worst_case: bool = typer.Option(False, "--worst-case",
+                                                 help="also search the bounds (differential evolution, seeded) for "
+                                                      "the vector with the smallest check margin"),
+                 maxiter: int = typer.Option(8, "--maxiter", min=1, max=1000, help="generations of the search"),
+                 popsize: int = typer.Option(5, "--popsize", min=2, max=100,
+                                             help="population of the search per parameter"),
                  as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
         """Fly the case's runs for N members drawn from its [uncertainty] table and give each check's
         pass rate with its 95 % Clopper-Pearson interval and the worst members."""
-        from ..verify.campaign import run_campaign
+        from ..verify.campaign import run_campaign, worst_case_search
         from ..verify.cases import load_case, resolve
 
         try:
@@ -80,6 +94,8 @@ def register(app: typer.Typer) -> None:
             if c.uncertainty is None:
                 fail(f"case {c.id} has no [uncertainty] table: nothing to vary")
             result = run_campaign(c, samples, seed, jobs)
+            if worst_case:
+                result["worst_case"] = worst_case_search(c, seed, maxiter, popsize, jobs)
         except F16VerifyError as exc:
             fail(str(exc))
         if as_json:

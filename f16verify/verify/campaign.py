@@ -27,11 +27,44 @@ from .uncertainty import perturbed
 CONFIDENCE = 0.95
 
 
+def case_with(case: Case, values: dict[str, float], label: str) -> Case:
+    """The case with the parameter ``values`` applied to every run (``label`` joins the title)."""
+    runs = [Run(r.name, perturbed(r.scenario, case.uncertainty, values)) for r in case.runs]
+    return replace(case, runs=runs, title=f"{case.title} [{label}]")
+
+
 def member_case(case: Case, seed: int, k: int) -> tuple[Case, dict[str, float]]:
     """The case with member k's parameters applied to every run, and those parameter values."""
     values = case.uncertainty.member(seed, k)
-    runs = [Run(r.name, perturbed(r.scenario, case.uncertainty, values)) for r in case.runs]
-    return replace(case, runs=runs, title=f"{case.title} [member {k} of seed {seed}]"), values
+    return case_with(case, values, f"member {k} of seed {seed}"), values
+
+
+def parse_values(case: Case, text: str) -> dict[str, float]:
+    """``NAME=VALUE,...`` as parameter values of the case's [uncertainty] (the drawn numbers: factor
+    or offset), e.g. the worst case a search reported; every parameter must be given, within its bounds."""
+    if case.uncertainty is None:
+        raise F16VerifyError(f"case {case.id} has no [uncertainty] table")
+    values = {}
+    for part in text.split(","):
+        name, sep, value = part.partition("=")
+        try:
+            values[name.strip()] = float(value)
+        except ValueError:
+            raise F16VerifyError(f"malformed parameter {part!r}; expected NAME=VALUE") from None
+        if not sep:
+            raise F16VerifyError(f"malformed parameter {part!r}; expected NAME=VALUE")
+    known = {p.name: p for p in case.uncertainty.parameters}
+    unknown = sorted(set(values) - set(known))
+    missing = sorted(set(known) - set(values))
+    if unknown or missing:
+        raise F16VerifyError(f"parameters of case {case.id}: {', '.join(known)}"
+                             + (f"; unknown: {', '.join(unknown)}" if unknown else "")
+                             + (f"; missing: {', '.join(missing)}" if missing else ""))
+    for name, v in values.items():
+        lo, hi = known[name].bounds()
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise F16VerifyError(f"{name} = {v:g} is outside its bounds [{lo:g}, {hi:g}]")
+    return values
 
 
 def _margin(check) -> float:
@@ -55,11 +88,15 @@ def _margin(check) -> float:
 
 def fly_member(case: Case, seed: int, k: int) -> dict[str, Any]:
     """Fly member ``k`` and evaluate the case's checks: ``{k, params, passed, reason, checks}``."""
+    return {"k": k, **fly_values(case, case.uncertainty.member(seed, k))}
+
+
+def fly_values(case: Case, values: dict[str, float]) -> dict[str, Any]:
+    """Fly the case with the parameter ``values`` and evaluate its checks: ``{params, passed, reason, checks}``."""
     try:
-        mcase, values = member_case(case, seed, k)
+        mcase = case_with(case, values, "")
     except F16VerifyError as exc:  # e.g. a drawn condition outside the envelope
-        values = case.uncertainty.member(seed, k)
-        return {"k": k, "params": values, "passed": False, "reason": f"not flown: {exc}",
+        return {"params": values, "passed": False, "reason": f"not flown: {exc}",
                 "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
     results, reasons = {}, []
     for run in mcase.runs:
@@ -68,14 +105,14 @@ def fly_member(case: Case, seed: int, k: int) -> dict[str, Any]:
         except F16VerifyError as exc:
             reasons.append(f"run {run.name}: {exc}")
     if reasons:
-        return {"k": k, "params": values, "passed": False, "reason": "; ".join(reasons),
+        return {"params": values, "passed": False, "reason": "; ".join(reasons),
                 "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
     ctx = RunContext(results)
     checks = [evaluate_check(spec, ctx) for spec in case.checks]
     stopped = [f"run {n}: {r.reason}" for n, r in results.items() if not r.completed]
     failed = [c.name for c in checks if c.verdict == FAIL]
     reason = "; ".join(stopped + ([f"failed: {', '.join(failed)}"] if failed else []))
-    return {"k": k, "params": values, "passed": not failed, "reason": reason,
+    return {"params": values, "passed": not failed, "reason": reason,
             "checks": [{"verdict": c.verdict, "value": c.value if not isinstance(c.value, float) or math.isfinite(c.value)
                         else None, "margin": _margin(c)} for c in checks]}
 
@@ -147,3 +184,57 @@ def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: in
             "members": [{"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
                         for m in members],
             "worst": worst, "passed": all(c["passed"] for c in judged)}
+
+
+class _Objective:
+    """The smallest margin over the case's judged checks at a parameter vector (picklable for workers)."""
+
+    def __init__(self, case: Case, judged: list[int]):
+        self.case, self.judged = case, judged
+        self.names = [p.name for p in case.uncertainty.parameters]
+
+    def __call__(self, x) -> float:
+        rec = fly_values(self.case, dict(zip(self.names, (float(v) for v in x))))
+        margins = [rec["checks"][i]["margin"] for i in self.judged]
+        m = min(margins) if margins else 0.0
+        return 1e6 if not math.isfinite(m) else float(m)
+
+
+def worst_case_search(case: Case, seed: int = 0, maxiter: int = 8, popsize: int = 5, jobs: int = 1) -> dict[str, Any]:
+    """Search the parameter bounds for the vector that minimises the smallest check margin.
+
+    ``scipy.optimize.differential_evolution`` (seeded with ``seed``, no gradient polish: the
+    objective is a simulation) over the bounds of every parameter (uniform/truncnormal: low..high,
+    normal: mean +- 3 std), minimising the smallest relative margin over the checks with a
+    criterion.  Returns the worst vector found with every check's value, margin and verdict
+    there; it can be flown again with ``f16verify run CASE --params NAME=VALUE,...``.
+    """
+    from scipy.optimize import differential_evolution
+
+    if case.uncertainty is None:
+        raise F16VerifyError(f"case {case.id} has no [uncertainty] table")
+    judged = [i for i, c in enumerate(case.checks) if c.comparator != "info"]
+    names = [p.name for p in case.uncertainty.parameters]
+    bounds = [p.bounds() for p in case.uncertainty.parameters]
+    objective = _Objective(case, judged)
+
+    pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    try:
+        res = differential_evolution(objective, bounds, seed=seed, maxiter=maxiter, popsize=popsize, polish=False,
+                                     tol=0.0, updating="deferred" if pool else "immediate",
+                                     workers=pool.map if pool else 1)
+    finally:
+        if pool:
+            pool.shutdown()
+    # every evaluated vector again, to read every check's margin there (cheap beside the search)
+    best = dict(zip(names, (float(v) for v in res.x)))
+    rec = fly_values(case, best)
+    worst = []
+    for i in judged:
+        c = case.checks[i]
+        worst.append({"requirement": c.requirement, "name": c.name, "params": best,
+                      "value": rec["checks"][i]["value"], "margin": rec["checks"][i]["margin"],
+                      "verdict": rec["checks"][i]["verdict"]})
+    return {"case": case.id, "seed": seed, "evaluations": int(res.nfev), "objective": "smallest relative margin",
+            "params": best, "margin": float(res.fun), "passed": rec["passed"], "reason": rec["reason"],
+            "checks": worst}

@@ -28,15 +28,18 @@ def error_record(path: Path, message: str) -> dict:
             "section": ""}
 
 
-def _load(path: str | Path, member: tuple[int, int] | None):
-    """The case of a file, or its campaign member (seed, k) with the member's parameters applied."""
+def _load(path: str | Path, member: tuple | None):
+    """The case of a file, its campaign member (seed, k), or the case with explicit parameter values
+    ("values", "NAME=VALUE,..."), the parameters applied to every run."""
     case = load_case(path)
     if member is None:
         return case
-    from .campaign import member_case
+    from .campaign import case_with, member_case, parse_values
 
     if case.uncertainty is None:
         raise CaseError(f"{path}: case {case.id} has no [uncertainty] table: no members to fly")
+    if member[0] == "values":
+        return case_with(case, parse_values(case, member[1]), f"parameters {member[1]}")
     return member_case(case, *member)[0]
 
 
@@ -52,12 +55,13 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
 
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
               progress: Callable[[dict, int, int], None] | None = None,
-              member: tuple[int, int] | None = None) -> tuple[list[dict], list[str]]:
+              member: tuple | None = None) -> tuple[list[dict], list[str]]:
     """Run every loadable case; returns (records in input order, one-line errors).
 
     A case file that cannot be loaded, or a case that cannot be run, gives an error line and a
     failed record; the other cases' records are kept.  ``member`` = (seed, k) flies campaign
-    member k of each case instead of the nominal case (:func:`.campaign.member_case`).
+    member k of each case instead of the nominal case (:func:`.campaign.member_case`);
+    ("values", "NAME=VALUE,...") flies it with those parameter values.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     records: list[dict | None] = [None] * len(paths)

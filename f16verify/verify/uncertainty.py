@@ -85,6 +85,12 @@ class Parameter:
         a, b = norm.cdf((lo - mean) / std), norm.cdf((hi - mean) / std)
         return float(min(max(norm.ppf(a + u * (b - a), loc=mean, scale=std), lo), hi))
 
+    def bounds(self) -> tuple[float, float]:
+        """The range a worst-case search explores: [low, high], or mean +- 3 std of a normal."""
+        if self.distribution == "normal":
+            return self.number("mean") - 3.0 * self.number("std"), self.number("mean") + 3.0 * self.number("std")
+        return self.number("low"), self.number("high")
+
     def describe(self) -> str:
         nums = ", ".join(f"{k} = {v:g}" for k, v in self.values)
         return f"{self.name}: {self.distribution}({nums}) as {'a factor on the nominal' if self.kind == 'factor' else 'an offset'}"
