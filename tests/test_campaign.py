@@ -279,3 +279,12 @@ def test_worst_case_search_finds_the_worst_corner_and_can_be_flown_again(tmp_pat
         with pytest.raises(Exception):
             parse_values(c, bad)
     assert sampled["samples"] == 6
+
+
+def test_dask_local_cluster_gives_the_same_campaign():
+    pytest.importorskip("distributed")
+    c = case_from_dict(copy.deepcopy(CASE))
+    embedded = run_campaign(c, 5, seed=9)
+    on_dask = run_campaign(c, 5, seed=9, workers=2)
+    assert json.dumps(on_dask) == json.dumps(embedded)
+    assert on_dask["interrupted"] is False and on_dask["samples_planned"] == 5

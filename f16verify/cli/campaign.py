@@ -37,6 +37,9 @@ def _plain(value):
 
 
 def _print(result: dict) -> None:
+    if result.get("interrupted"):
+        typer.echo(f"interrupted: {result['samples']} of {result['samples_planned']} members finished; "
+                   "the rates below are theirs")
     typer.echo(f"campaign {result['case']}: {result['samples']} members, seed {result['seed']}, target pass rate "
                f"{result['pass_rate_target']:g} (lower bound of the {100 * result['confidence']:g} % "
                "Clopper-Pearson interval)")
@@ -76,7 +79,11 @@ def register(app: typer.Typer) -> None:
                  samples: Optional[int] = typer.Option(None, "--samples", min=1, max=100000,
                                                        help="members to fly (default: the case's uncertainty.samples)"),
                  seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams"),
-                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes"),
+                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes (embedded, this machine)"),
+                 scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                         help="address of a Dask scheduler, e.g. tcp://host:8786"),
+                 workers: Optional[int] = typer.Option(None, "--workers", min=1, max=256,
+                                                       help="start a Dask LocalCluster of N processes"),
                  worst_case: bool = typer.Option(False, "--worst-case",
                                                  help="also search the bounds (differential evolution, seeded) for "
                                                       "the vector with the smallest check margin"),
@@ -93,7 +100,9 @@ def register(app: typer.Typer) -> None:
             c = load_case(resolve(case))
             if c.uncertainty is None:
                 fail(f"case {c.id} has no [uncertainty] table: nothing to vary")
-            result = run_campaign(c, samples, seed, jobs)
+            if scheduler is not None and workers is not None:
+                fail("--scheduler and --workers exclude each other")
+            result = run_campaign(c, samples, seed, jobs, scheduler=scheduler, workers=workers)
             if worst_case:
                 result["worst_case"] = worst_case_search(c, seed, maxiter, popsize, jobs)
         except F16VerifyError as exc:

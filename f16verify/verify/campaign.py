@@ -133,9 +133,50 @@ def clopper_pearson(passes: int, n: int, confidence: float = CONFIDENCE) -> tupl
     return float(ci.low), float(ci.high)
 
 
+def _dask_members(tasks: list, scheduler: str | None, workers: int | None, progress, n: int) -> tuple[list, bool]:
+    """Fly the chunks on a Dask cluster: an existing one (``scheduler`` address) or a LocalCluster of
+    ``workers`` processes.  A chunk whose worker dies is retried (twice); an interrupt keeps what finished."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise F16VerifyError("a Dask cluster needs the 'distributed' package: pip install f16verify[cluster]") from None
+    cluster = None
+    members: list = []
+    interrupted = False
+    try:
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+        try:
+            client = Client(cluster if cluster is not None else scheduler, timeout="10s")
+        except OSError as exc:
+            raise F16VerifyError(f"no Dask scheduler at {scheduler!r}: {exc}") from None
+        try:
+            futures = client.map(_chunk, tasks, retries=2, pure=False)
+            try:
+                for fut in as_completed(futures):
+                    members += fut.result()
+                    if progress:
+                        progress(len(members), n)
+            except KeyboardInterrupt:
+                interrupted = True
+                client.cancel(futures)
+        finally:
+            client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
+    return members, interrupted
+
+
 def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: int = 1,
-                 progress=None) -> dict[str, Any]:
+                 progress=None, scheduler: str | None = None, workers: int | None = None) -> dict[str, Any]:
     """Fly ``samples`` members of ``case`` (default: the case's ``uncertainty.samples``).
+
+    Embedded by default: chunks of members on ``jobs`` local processes.  ``scheduler`` (a Dask
+    scheduler address) or ``workers`` (a Dask LocalCluster of that many processes) run the same
+    chunks on a cluster; the result is the same whichever path ran them.  Interrupted (Ctrl-C),
+    the campaign reports the members that finished (``interrupted`` true).
 
     Returns ``{"case", "seed", "samples", "pass_rate_target", "parameters", "checks": [{"requirement",
     "name", "pass_rate", "ci", "passed", "worst_member"}], "members": [{"k", "params", "passed",
@@ -151,18 +192,29 @@ def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: in
     size = max(1, math.ceil(n / max(1, jobs * 4)))
     chunks = [ks[i:i + size] for i in range(0, n, size)]
     members: list[dict] = []
-    if jobs > 1 and len(chunks) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for part in pool.map(_chunk, [(case, seed, c) for c in chunks]):
-                members += part
-                if progress:
-                    progress(len(members), n)
+    interrupted = False
+    tasks = [(case, seed, c) for c in chunks]
+    if scheduler is not None or workers is not None:
+        members, interrupted = _dask_members(tasks, scheduler, workers, progress, n)
     else:
-        for c in chunks:
-            members += _chunk((case, seed, c))
-            if progress:
-                progress(len(members), n)
+        try:
+            if jobs > 1 and len(chunks) > 1:
+                with ProcessPoolExecutor(max_workers=jobs) as pool:
+                    for part in pool.map(_chunk, tasks):
+                        members += part
+                        if progress:
+                            progress(len(members), n)
+            else:
+                for t in tasks:
+                    members += _chunk(t)
+                    if progress:
+                        progress(len(members), n)
+        except KeyboardInterrupt:
+            interrupted = True
+    if not members:
+        raise F16VerifyError("the campaign was interrupted before any member finished")
     members.sort(key=lambda m: m["k"])
+    n_planned, n = n, len(members)
     checks, worst = [], []
     for i, spec_c in enumerate(case.checks):
         verdicts = [m["checks"][i]["verdict"] for m in members]
@@ -178,7 +230,8 @@ def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: in
         worst.append({"requirement": spec_c.requirement, "name": spec_c.name, "k": w["k"], "params": w["params"],
                       "value": w["checks"][i]["value"], "margin": w["checks"][i]["margin"]})
     judged = [c for c in checks if c["passed"] is not None]
-    return {"case": case.id, "seed": seed, "samples": n, "pass_rate_target": spec.pass_rate,
+    return {"case": case.id, "seed": seed, "samples": n, "samples_planned": n_planned, "interrupted": interrupted,
+            "pass_rate_target": spec.pass_rate,
             "confidence": CONFIDENCE, "parameters": [p.describe() for p in spec.parameters],
             "checks": checks,
             "members": [{"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
