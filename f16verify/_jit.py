@@ -38,6 +38,7 @@ KEEP_CACHES = 3  # compiled-kernel folders of other source versions kept by prun
 _DISPATCHERS: list = []  # every kernel compiled through njit(), in definition order
 _configured: dict[str, str | None] = {}  # {"folder": cache folder} once configure_kernels() ran
 _NO_JIT = os.environ.get("F16VERIFY_NO_JIT") == "1"
+NO_JIT = _NO_JIT  # kernels run as plain Python (F16VERIFY_NO_JIT=1)
 
 
 def kernel_sources() -> list[Path]:

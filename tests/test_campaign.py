@@ -288,3 +288,27 @@ def test_dask_local_cluster_gives_the_same_campaign():
     on_dask = run_campaign(c, 5, seed=9, workers=2)
     assert json.dumps(on_dask) == json.dumps(embedded)
     assert on_dask["interrupted"] is False and on_dask["samples_planned"] == 5
+
+
+def test_batched_members_are_the_single_runs_bit_for_bit():
+    from dataclasses import replace as dc_replace
+
+    from f16verify.sim import Command, fly
+    from f16verify.sim.batch import fly_batch
+
+    scs = [Scenario(loops=("alpha2", "V1"), duration=2.0, dt=0.01,
+                    elevator=dc_replace(ELEVATOR, w0=ELEVATOR.w0 * f), onboard_elevator=ELEVATOR,
+                    commands={"alpha2": Command(signals.step(0.5, 0.05))}) for f in (0.8, 1.0, 1.2)]
+    for sc, rb in zip(scs, fly_batch(scs)):
+        r = fly(sc)
+        assert r.status == rb.status and all(np.array_equal(r[n], rb[n]) for n in r.signals)
+    with pytest.raises(Exception):
+        fly_batch([scs[0], Scenario(loops=("alpha2", "V1"), duration=1.0, dt=0.01)])
+    # a member that diverges stops alone: the thesis nz2 law (L_eta eta'' inverted) beside the designed one
+    step = {"nz2": Command(signals.step(0.2, 0.1))}
+    good = Scenario(loops=("nz2", "V1"), duration=1.0, dt=0.01, derivative_mode="smooth", lift_damping=True,
+                    elevator_acceleration_lift=False, commands=step)
+    bad = Scenario(loops=("nz2", "V1"), duration=1.0, dt=0.01, commands=step)
+    out = fly_batch([good, bad, good])
+    assert out[0].completed and out[2].completed and not out[1].completed
+    assert out[1].reason == fly(bad).reason

@@ -48,14 +48,16 @@ def same_values(plant, onboard, onboard_mode: int) -> bool:
             and plant.variant == onboard.variant and plant.surface_mode == surface)
 
 
-def prepare(scenario: Scenario) -> Prepared:
+def prepare(scenario: Scenario, trim_point: TrimPoint | None = None) -> Prepared:
     """The :class:`~f16verify.sim.kernel.ClosedLoop` record and the trimmed initial state of ``scenario``.
 
     Shared by :func:`fly` and the linearisation (:mod:`f16verify.sim.linearise`), so that both
-    start from the same model.  Raises ``TrimError`` when the condition does not trim.
+    start from the same model.  ``trim_point``: a trim of the scenario's plant at its condition
+    computed before (a batch trims each distinct plant and condition once).  Raises
+    ``TrimError`` when the condition does not trim.
     """
     plant, onboard = scenario.models()
-    tp = scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
+    tp = trim_point or scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
     mode = A.DERIVATIVE_MODES[scenario.derivative_mode]
     model = K.ClosedLoop(scenario.slots, LawOptions(INVERSION_METHODS[scenario.inversion],
                                                       scenario.nz1_thesis_denominator),
@@ -99,31 +101,40 @@ def fly(scenario: Scenario) -> SimulationResult:
     """
     ensure_kernels()
     prepared = prepare(scenario)
-    model, x0, tp, trim_values = prepared.model, prepared.x0, prepared.trim, prepared.trim_values
-
-    # --- commands on the stage grid -----------------------------------------------------
-    h = scenario.step
     n = scenario.n_steps
+    log = np.zeros(n + 1, K.LOG_DTYPE)
+    slot_log = np.zeros((n + 1, N_SLOTS), SLOT_LOG_DTYPE)
+    status = K.run_closed_loop(prepared.x0, n, scenario.step, stage_commands(scenario, prepared), prepared.model,
+                               log, slot_log)
+    return result_of(scenario, prepared, log, slot_log, status)
+
+
+def stage_commands(scenario: Scenario, prepared: Prepared) -> np.ndarray:
+    """The external commands on the RK4 stage grid, ``[k, stage, slot]`` at t_k, t_k + h/2, t_k + h."""
+    h, n = scenario.step, scenario.n_steps
     t = np.arange(n + 1) * h
     cmds = np.zeros((n + 1, 3, N_SLOTS))
     for lid in scenario.external:
         cmd = scenario.commands.get(lid)
         rel = cmd.relative if cmd is not None else True
         sig = cmd.signal if cmd is not None else Constant(0.0)
-        base = trim_values[lid] if rel else 0.0
+        base = prepared.trim_values[lid] if rel else 0.0
         for stage, off in enumerate((0.0, 0.5 * h, h)):
             cmds[:, stage, scenario.slot_of[lid]] = base + sig(t + off)
-    log = np.zeros(n + 1, K.LOG_DTYPE)
-    slot_log = np.zeros((n + 1, N_SLOTS), SLOT_LOG_DTYPE)
-    status = K.run_closed_loop(x0, n, h, cmds, model, log, slot_log)
+    return cmds
+
+
+def result_of(scenario: Scenario, prepared: Prepared, log: np.ndarray, slot_log: np.ndarray,
+              status: K.RunStatus) -> SimulationResult:
+    """The :class:`SimulationResult` of a kernel run (one sample per ``dt``)."""
     keep = slice(0, status.last + 1, scenario.substeps)
     rows, slot_rows = log[keep], slot_log[keep]
     sig = {name: rows[name].copy() for name in K.LOG_DTYPE.names}
     for lid, s in scenario.slot_of.items():
         for name in SLOT_LOG:
             sig[f"{lid}.{name}"] = slot_rows[name][:, s].copy()
-    meta = {"scenario": scenario, "trim": tp, "trim_values": trim_values, "loops": list(scenario.slot_of),
-            "inversion_flags": int(status.inversion_flags)}
+    meta = {"scenario": scenario, "trim": prepared.trim, "trim_values": prepared.trim_values,
+            "loops": list(scenario.slot_of), "inversion_flags": int(status.inversion_flags)}
     if status.code != E.OK:
         return SimulationResult(sig, STOPPED, f"stopped at t = {status.time:.3f} s: "
                                 + E.describe(status.code, status.value), float(status.time), meta)

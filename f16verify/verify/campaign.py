@@ -91,22 +91,15 @@ def fly_member(case: Case, seed: int, k: int) -> dict[str, Any]:
     return {"k": k, **fly_values(case, case.uncertainty.member(seed, k))}
 
 
-def fly_values(case: Case, values: dict[str, float]) -> dict[str, Any]:
-    """Fly the case with the parameter ``values`` and evaluate its checks: ``{params, passed, reason, checks}``."""
-    try:
-        mcase = case_with(case, values, "")
-    except F16VerifyError as exc:  # e.g. a drawn condition outside the envelope
-        return {"params": values, "passed": False, "reason": f"not flown: {exc}",
-                "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
-    results, reasons = {}, []
-    for run in mcase.runs:
-        try:
-            results[run.name] = fly_run(run.scenario)
-        except F16VerifyError as exc:
-            reasons.append(f"run {run.name}: {exc}")
+def _not_flown(case: Case, values: dict, reason: str) -> dict[str, Any]:
+    return {"params": values, "passed": False, "reason": reason,
+            "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
+
+
+def _judged(case: Case, values: dict, results: dict, reasons: list[str]) -> dict[str, Any]:
+    """The member record from its runs' results: every check of the case evaluated on them."""
     if reasons:
-        return {"params": values, "passed": False, "reason": "; ".join(reasons),
-                "checks": [{"verdict": FAIL, "value": None, "margin": -math.inf} for _ in case.checks]}
+        return _not_flown(case, values, "; ".join(reasons))
     ctx = RunContext(results)
     checks = [evaluate_check(spec, ctx) for spec in case.checks]
     stopped = [f"run {n}: {r.reason}" for n, r in results.items() if not r.completed]
@@ -117,12 +110,52 @@ def fly_values(case: Case, values: dict[str, float]) -> dict[str, Any]:
                         else None, "margin": _margin(c)} for c in checks]}
 
 
+def fly_values(case: Case, values: dict[str, float]) -> dict[str, Any]:
+    """Fly the case with the parameter ``values`` and evaluate its checks: ``{params, passed, reason, checks}``."""
+    return fly_many(case, [values])[0]
+
+
+def fly_many(case: Case, members: list[dict[str, float]]) -> list[dict[str, Any]]:
+    """Fly the case for several parameter vectors; each closed-loop run of the case flies all members
+    in one batched call (:func:`f16verify.sim.batch.fly_batch`, the same numbers as one by one)."""
+    from ..sim.batch import fly_batch
+    from ..sim.scenario import Scenario
+
+    cases, records = {}, {}
+    for i, values in enumerate(members):
+        try:
+            cases[i] = case_with(case, values, "")
+        except F16VerifyError as exc:  # e.g. a drawn condition outside the envelope
+            records[i] = _not_flown(case, values, f"not flown: {exc}")
+    results = {i: {} for i in cases}
+    reasons: dict[int, list[str]] = {i: [] for i in cases}
+    for r, run in enumerate(case.runs):
+        ids = list(cases)
+        scenarios = [cases[i].runs[r].scenario for i in ids]
+        if len(ids) > 1 and all(isinstance(sc, Scenario) for sc in scenarios):
+            try:
+                for i, res in zip(ids, fly_batch(scenarios)):
+                    results[i][run.name] = res
+                continue
+            except F16VerifyError:
+                pass  # a member that does not trim: fly them one by one, each with its reason
+        for i, sc in zip(ids, scenarios):
+            try:
+                results[i][run.name] = fly_run(sc)
+            except F16VerifyError as exc:
+                reasons[i].append(f"run {run.name}: {exc}")
+    for i in cases:
+        records[i] = _judged(case, members[i], results[i], reasons[i])
+    return [records[i] for i in range(len(members))]
+
+
 def _chunk(args) -> list[dict]:
     case, seed, ks = args
     from .._jit import ensure_kernels
 
     ensure_kernels()
-    return [fly_member(case, seed, k) for k in ks]
+    recs = fly_many(case, [case.uncertainty.member(seed, k) for k in ks])
+    return [{"k": k, **rec} for k, rec in zip(ks, recs)]
 
 
 def clopper_pearson(passes: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:

@@ -1,0 +1,51 @@
+"""Batched closed-loop runs (issue 12, item 3): RK4 steps per wall second, by members and threads.
+
+Run on demand:  python benchmarks/bench_batch.py [--members 10,100,1000] [--threads 1,2] [--duration 10]
+
+alpha2 + V1 with PCH, a 3 deg alpha step at 1 s, RK4 at dt = 0.01 s; every member has its own
+elevator bandwidth (0.8-1.2 x Table 1), so no two runs are alike.  A member logs every signal at
+every step (the batch writes what fly() writes).  The first call (compilation or the on-disk
+cache) is reported separately and excluded.  Goal (issue 12): >= 600,000 steps/s for 1,000 members.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from dataclasses import replace
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--members", default="10,100,1000")
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--duration", type=float, default=10.0)
+    args = ap.parse_args()
+    import numba
+
+    from f16verify.plant.actuators import ELEVATOR
+    from f16verify.sim import Command, Scenario, signals
+    from f16verify.sim.batch import fly_batch
+
+    def members(m):
+        return [Scenario(loops=("alpha2", "V1"), duration=args.duration, dt=0.01,
+                         elevator=replace(ELEVATOR, w0=ELEVATOR.w0 * (0.8 + 0.4 * k / max(m - 1, 1))),
+                         commands={"alpha2": Command(signals.step(1.0, math.radians(3.0)))}) for k in range(m)]
+
+    t = time.perf_counter()
+    fly_batch(members(2))
+    print(f"first call (compile or cache load): {time.perf_counter() - t:.2f} s")
+    for threads in (int(v) for v in args.threads.split(",")):
+        numba.set_num_threads(threads)
+        for m in (int(v) for v in args.members.split(",")):
+            scs = members(m)
+            t = time.perf_counter()
+            fly_batch(scs)
+            wall = time.perf_counter() - t
+            steps = m * scs[0].n_steps
+            print(f"threads {threads}  members {m:>5}: {wall:7.2f} s, {steps / wall:>10,.0f} steps/s "
+                  f"({steps / wall * 0.01:,.0f} sim-s/wall-s)")
+
+
+if __name__ == "__main__":
+    main()

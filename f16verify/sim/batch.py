@@ -1,0 +1,99 @@
+"""Many closed-loop runs in one compiled call: members of a campaign side by side (issue 12).
+
+:func:`fly_batch` flies scenarios that share their length and step (the runs of one case for
+many members of an uncertainty campaign) with ``numba.prange`` over the members: every member
+is the same compiled integrator (:func:`~f16verify.sim.kernel.run_closed_loop`) on its own
+:class:`~f16verify.sim.kernel.ClosedLoop` record, so a batched member gives bit for bit the
+numbers of :func:`~f16verify.sim.simulator.fly`, on any number of threads.  The members'
+records travel in a ``numba.typed.List`` (one type: same loops, same table shapes).
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .._jit import NO_JIT, ensure_kernels, njit
+from ..errors import UsageError
+from ..fcs.controller import N_SLOTS, SLOT_LOG_DTYPE
+from . import kernel as K
+from .result import SimulationResult
+from .scenario import Scenario
+from ..plant.trim import trim
+from .simulator import prepare, result_of, stage_commands
+
+STATUS_FIELDS = 5  # RunStatus: last, code, value, time, inversion_flags
+
+if NO_JIT:  # pragma: no cover - the plain-Python debug mode
+    prange = range
+else:
+    from numba import prange
+
+
+@njit(parallel=True)
+def run_batch(n_members, x0s, n_steps, dt, cmds, models, logs, slot_logs, status):
+    """:func:`~f16verify.sim.kernel.run_closed_loop` for every member ``i`` (``prange``): state
+    ``x0s[i]``, commands ``cmds[i]``, record ``models[i]``; logs into ``logs[i]``, ``slot_logs[i]``;
+    ``status[i]`` <- (last, code, value, time, inversion_flags)."""
+    for j in prange(n_members):
+        i = np.int64(j)  # prange counts unsigned; the typed list takes a signed index
+        st = K.run_closed_loop(x0s[i], n_steps, dt, cmds[i], models[i], logs[i], slot_logs[i])
+        status[i, 0] = st.last
+        status[i, 1] = st.code
+        status[i, 2] = st.value
+        status[i, 3] = st.time
+        status[i, 4] = st.inversion_flags
+
+
+def fly_batch(scenarios: Sequence[Scenario]) -> list[SimulationResult]:
+    """Fly closed-loop scenarios of one length and step together (see the module docstring).
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        The members; all with the same ``n_steps``, ``step`` and flown loops.
+
+    Returns
+    -------
+    list of SimulationResult
+        One per scenario, equal to ``fly(scenario)``.
+
+    Raises
+    ------
+    UsageError
+        Scenarios of different lengths, steps or loop sets.
+    TrimError, EnvelopeError
+        A member that does not trim (the caller decides whether that fails the member only).
+    """
+    from numba.typed import List
+
+    ensure_kernels()
+    if not scenarios:
+        return []
+    first = scenarios[0]
+    for sc in scenarios[1:]:
+        if (sc.n_steps, sc.step, sc.slot_of) != (first.n_steps, first.step, first.slot_of):
+            raise UsageError("a batch flies scenarios of one length, step and loop set")
+    n, m = first.n_steps, len(scenarios)
+    trims: dict = {}  # one trim per distinct plant and condition (members often share them)
+    prepared = []
+    for sc in scenarios:
+        key = (sc.plant, sc.speed, sc.altitude, sc.gamma)
+        if sc.trim_point is None and key not in trims:
+            trims[key] = trim(sc.plant, sc.speed, sc.altitude, sc.gamma)
+        prepared.append(prepare(sc, sc.trim_point or trims[key]))
+    models = List()
+    for p in prepared:
+        models.append(p.model)
+    x0s = np.stack([p.x0 for p in prepared])
+    cmds = np.stack([stage_commands(sc, p) for sc, p in zip(scenarios, prepared)])
+    logs = np.zeros((m, n + 1), K.LOG_DTYPE)
+    slot_logs = np.zeros((m, n + 1, N_SLOTS), SLOT_LOG_DTYPE)
+    status = np.zeros((m, STATUS_FIELDS))
+    run_batch(m, x0s, n, first.step, cmds, models, logs, slot_logs, status)
+    out = []
+    for i, (sc, p) in enumerate(zip(scenarios, prepared)):
+        st = K.RunStatus(int(status[i, 0]), int(status[i, 1]), float(status[i, 2]), float(status[i, 3]),
+                         int(status[i, 4]))
+        out.append(result_of(sc, p, logs[i], slot_logs[i], st))
+    return out
