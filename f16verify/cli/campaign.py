@@ -12,28 +12,13 @@ Exit codes: 0 every required pass rate's lower bound reaches the case's target, 
 from __future__ import annotations
 
 import json
-import math
 from typing import Optional
 
 import typer
 
 from ..errors import F16VerifyError
+from ..schema import to_json_value
 from .exits import fail
-
-
-def _plain(value):
-    """JSON-ready data: numpy scalars as numbers, a non-finite float as null."""
-    import numpy as np
-
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, (np.floating, np.integer, np.bool_)):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _print(result: dict) -> None:
@@ -108,7 +93,7 @@ def register(app: typer.Typer) -> None:
         except F16VerifyError as exc:
             fail(str(exc))
         if as_json:
-            typer.echo(json.dumps(_plain(result), allow_nan=False))
+            typer.echo(json.dumps(to_json_value(result), allow_nan=False))
         else:
             _print(result)
         raise typer.Exit(0 if result["passed"] else 1)

@@ -20,6 +20,7 @@ from typing import Optional
 import typer
 
 from ..errors import F16VerifyError
+from ..schema import to_json_value
 from .exits import fail
 
 RANGE_SYNTAX = "START:STOP:COUNT, A,B,C or one value"
@@ -179,7 +180,7 @@ def register(app: typer.Typer) -> None:
             out = emap.as_dict()
             if rl is not None:
                 out["linearisation"] = rl.as_dict()
-            typer.echo(json.dumps(_plain(out), allow_nan=False))
+            typer.echo(json.dumps(to_json_value(out), allow_nan=False))
             return
         if len(emap.points) == 1:
             p = emap.points[0]
@@ -191,18 +192,3 @@ def register(app: typer.Typer) -> None:
             _print_map(emap)
         if plot is not None:
             typer.echo(f"map figure written to {plot}")
-
-
-def _plain(value):
-    """JSON-ready data: numpy scalars as Python numbers, a non-finite float as null."""
-    import numpy as np
-
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, (np.floating, np.integer, np.bool_)):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
