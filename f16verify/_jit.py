@@ -99,16 +99,23 @@ def configure_kernels(cache_dir: str | Path | None = None, *, prune: bool = Fals
     folder = Path(user) if user else Path(cache_dir) if cache_dir is not None else default_cache_dir()
     if prune and not user and not folder.is_dir():
         prune_caches(folder)
+    _configured["folder"] = str(folder)
+    _cache_in(folder, [d for d in _DISPATCHERS if not d.overloads])
+    return folder
+
+
+def _cache_in(folder: str | Path, dispatchers: list) -> None:
+    """Enable the on-disk cache of ``dispatchers`` in ``folder`` (numba reads CACHE_DIR once per
+    kernel in enable_caching(); the global setting is restored afterwards)."""
+    import numba
+
     previous = numba.config.CACHE_DIR
-    numba.config.CACHE_DIR = str(folder)  # read once per kernel by enable_caching(), then restored
+    numba.config.CACHE_DIR = str(folder)
     try:
-        for dispatcher in _DISPATCHERS:
-            if not dispatcher.overloads:
-                dispatcher.enable_caching()
+        for dispatcher in dispatchers:
+            dispatcher.enable_caching()
     finally:
         numba.config.CACHE_DIR = previous
-    _configured["folder"] = str(folder)
-    return folder
 
 
 def ensure_kernels() -> None:
@@ -138,6 +145,8 @@ else:
         def decorate(f):
             dispatcher = numba.njit(**kwargs)(f)
             _DISPATCHERS.append(dispatcher)
+            if _configured.get("folder"):  # a kernel module imported after the configuration
+                _cache_in(_configured["folder"], [dispatcher])
             return dispatcher
 
         return decorate(func) if func is not None else decorate

@@ -135,3 +135,30 @@ def test_records_of_one_live_array_do_not_alias():
         rec.V = v
 
     assert two() == (1.0, 2.0, 7.0)
+
+
+def test_a_kernel_defined_after_the_configuration_is_cached_too(tmp_path):
+    """Kernel modules imported lazily (the linearisation, the batch) after configure_kernels() must
+    cache as well, or every command that uses them compiles again (20-30 s)."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import sys
+        from f16verify._jit import configure_kernels, njit
+        configure_kernels(sys.argv[1])
+
+        @njit
+        def late(x):
+            return x + 1.0
+
+        late(1.0)
+        print(type(late._cache).__name__)
+    """)
+    script = tmp_path / "late_kernel.py"
+    script.write_text(code)
+    cache = tmp_path / "cache"
+    out = subprocess.run([sys.executable, str(script), str(cache)], capture_output=True, text=True, check=True)
+    assert "NullCache" not in out.stdout, out.stdout
+    assert any(cache.rglob("*.nbi")), "the late kernel wrote no cache index"
