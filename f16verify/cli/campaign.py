@@ -56,6 +56,22 @@ def _print(result: dict) -> None:
     typer.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
 
 
+def _with_progress(work, total: int):
+    """Run ``work(progress)`` with a progress bar on stderr when it is a terminal (else silently)."""
+    import os
+    import sys
+
+    if os.environ.get("CI") or not sys.stderr.isatty():
+        return work(None)
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("members"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task("members", total=total)
+        return work(lambda done, n: bar.update(task, completed=done, total=n))
+
+
 def register(app: typer.Typer) -> None:
     """Add ``campaign`` to ``app``."""
 
@@ -87,7 +103,9 @@ def register(app: typer.Typer) -> None:
                 fail(f"case {c.id} has no [uncertainty] table: nothing to vary")
             if scheduler is not None and workers is not None:
                 fail("--scheduler and --workers exclude each other")
-            result = run_campaign(c, samples, seed, jobs, scheduler=scheduler, workers=workers)
+            result = _with_progress(lambda progress: run_campaign(c, samples, seed, jobs, progress,
+                                                                  scheduler=scheduler, workers=workers),
+                                    samples or c.uncertainty.samples)
             if worst_case:
                 result["worst_case"] = worst_case_search(c, seed, maxiter, popsize, jobs)
         except F16VerifyError as exc:
