@@ -312,3 +312,11 @@ def test_batched_members_are_the_single_runs_bit_for_bit():
     out = fly_batch([good, bad, good])
     assert out[0].completed and out[2].completed and not out[1].completed
     assert out[1].reason == fly(bad).reason
+
+
+def test_case_page_names_the_campaign_it_offers(tmp_path):
+    from f16verify.verify.runner import run_case
+
+    rec = run_case(case_from_dict(copy.deepcopy(CASE)), tmp_path)
+    text = rec["setup"]["campaign (f16verify campaign)"]
+    assert text.startswith("4 members, target pass rate 0.5") and "plant.iyy: uniform" in text
