@@ -82,6 +82,13 @@ class EnvelopeMap:
     points: list[EnvelopePoint]  # altitude-major: points[i_alt * len(speeds) + i_speed]
     regions: dict  # loop -> design Γ
 
+    @classmethod
+    def of(cls, template: Scenario, speeds, altitudes, points: list, options: dict | None = None) -> "EnvelopeMap":
+        """The map of ``template``'s loop set over ``speeds`` x ``altitudes`` with its ``points`` (altitude-major)."""
+        return cls(tuple(template.slot_of), dict(options or {}), np.asarray(speeds, float),
+                   np.asarray(altitudes, float), template.gamma, points,
+                   {lid: design_region(lid) for lid in template.slot_of})
+
     def grid(self, name: str) -> np.ndarray:
         """The field ``name`` of every point as an (altitudes, speeds) float array (NaN: empty cell)."""
         vals = [getattr(p, name) for p in self.points]
@@ -107,6 +114,12 @@ class EnvelopeMap:
 
 def envelope_point(template: Scenario, speed: float, altitude: float) -> EnvelopePoint:
     """Linearise ``template`` re-trimmed at (``speed`` [m/s], ``altitude`` [m]); an empty cell on failure."""
+    return linearised_point(template, speed, altitude)[0]
+
+
+def linearised_point(template: Scenario, speed: float, altitude: float, *, ideal: bool = False):
+    """(:class:`EnvelopePoint`, the :class:`.real_loop.RealLoop` or None for an empty cell); ``ideal``
+    adds the ideal-inversion comparison to the real loop (not to the point)."""
     try:
         mach = speed / atmosphere(altitude).speed_of_sound
     except F16VerifyError:
@@ -114,16 +127,16 @@ def envelope_point(template: Scenario, speed: float, altitude: float) -> Envelop
     point = EnvelopePoint(float(speed), float(altitude), mach, False)
     try:
         sc = replace(template, speed=float(speed), altitude=float(altitude), trim_point=None)
-        rl = analyse_real_loop(sc, ideal=False)
+        rl = analyse_real_loop(sc, ideal=ideal)
     except EnvelopeError as exc:
         point.reason = f"outside the envelope: {exc}"
-        return point
+        return point, None
     except TrimError as exc:
         point.reason = str(exc)
-        return point
+        return point, None
     except (F16VerifyError, FloatingPointError, np.linalg.LinAlgError) as exc:
         point.reason = f"not linearised: {exc}"
-        return point
+        return point, None
     tp = rl.jac.trim
     point.trimmed = True
     point.trim = {"alpha_deg": math.degrees(tp.alpha), "elevator_deg": math.degrees(tp.elevator),
@@ -143,7 +156,7 @@ def envelope_point(template: Scenario, speed: float, altitude: float) -> Envelop
     outside = design_compliance(rl, {lid: design_region(lid) for lid in template.slot_of})
     point.gamma_outside = sorted(k or "internal" for k in outside)
     point.gamma_compliant = not outside
-    return point
+    return point, rl
 
 
 def _row(args) -> list[EnvelopePoint]:
@@ -191,6 +204,4 @@ def envelope_map(template: Scenario, speeds: Sequence[float], altitudes: Sequenc
             rows = list(pool.map(_row, tasks))
     else:
         rows = [_row(t) for t in tasks]
-    points = [p for row in rows for p in row]
-    return EnvelopeMap(tuple(template.slot_of), dict(options or {}), speeds, altitudes, template.gamma, points,
-                       {lid: design_region(lid) for lid in template.slot_of})
+    return EnvelopeMap.of(template, speeds, altitudes, [p for row in rows for p in row], options)

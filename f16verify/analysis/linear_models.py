@@ -198,15 +198,20 @@ def _siso_block(tf, inp: str, out: str, name: str):
     return control.ss(control.tf2ss(tf), inputs=[inp], outputs=[out], name=name)
 
 
-def closed_loop(model: LinearModel):
-    """The block diagram of ``model`` closed: inputs ``y_cmd``, ``delta``; outputs ``y``, ``e``."""
+def diagram(model: LinearModel, actuator_input: str = "nu") -> list:
+    """The blocks and summing junctions of ``model`` (signals named as below).
+
+    The actuator reads ``actuator_input``: ``"nu"`` closes the loop (the controller drives it),
+    another name leaves it open there, an input of the interconnection (the loop broken at the
+    actuator, :func:`.real_loop.ideal_loop_transfer`).
+    """
     import control
 
     r = model.relative_degree
     kp, ki = error_controller_gains(r, model.gain_dict, model.rd2_integrator_on)
     blocks = [reference_model_block(model.rm_coefficients, model.pch),
               error_controller_block(kp, ki),
-              _siso_block(model.actuator.transfer_function(), "nu", "nu_hat", "actuator"),
+              _siso_block(model.actuator.transfer_function(), actuator_input, "nu_hat", "actuator"),
               integrator_chain_block(r)]
     sums = [control.summing_junction([f"y_rm[{i}]", f"-y[{i}]"], f"e[{i}]", name=f"error{i}")
             for i in range(r)]
@@ -218,9 +223,16 @@ def closed_loop(model: LinearModel):
     sums.append(control.summing_junction([achieved, "delta"], "w", name="model_error"))
     if model.pch:
         sums.append(control.summing_junction(["nu", "-nu_hat"], "nu_h", name="hedge"))
+    return blocks + sums
+
+
+def closed_loop(model: LinearModel):
+    """The block diagram of ``model`` closed: inputs ``y_cmd``, ``delta``; outputs ``y``, ``e``."""
+    import control
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # unused auxiliary outputs (y_rm', nu_c, ...) are intended
-        return control.interconnect(blocks + sums, inputs=["y_cmd", "delta"], outputs=["y[0]", "e[0]"],
+        return control.interconnect(diagram(model), inputs=["y_cmd", "delta"], outputs=["y[0]", "e[0]"],
                                     name=model.loop_id)
 
 

@@ -38,9 +38,9 @@ import numpy as np
 
 from ..fcs.loops import loop as registry_loop
 from ..sim import kernel as K
-from ..sim.linearise import INPUT_NAMES, OUTPUT_NAMES, LoopJacobians, feedback_states, jacobians
+from ..sim.linearise import INPUT_NAMES, OUTPUT_NAMES, LoopJacobians, command_gain, feedback_states, jacobians
 from ..sim.scenario import Scenario
-from .linear_models import InnerReferenceModel, build_model, closed_loop
+from .linear_models import InnerReferenceModel, build_model, closed_loop, diagram
 from .margins import NEUTRAL, Margins, loop_margins
 from .minimal import minimal_realisation
 
@@ -57,6 +57,11 @@ def state_names(scenario: Scenario) -> list[str]:
         for n in _SLOT_STATES:
             names.append(f"{loop_of.get(s, f'slot{s}')}_{n}")
     return names + ["delay_1", "delay_2"]
+
+
+def eigenvalue_text(z: complex) -> str:
+    """An eigenvalue as the report and the command line print it: '-3.198 ± 6.049j' [1/s]."""
+    return f"{z.real:.4g}" + (f" ± {abs(z.imag):.4g}j" if z.imag else "")
 
 
 @dataclass(frozen=True)
@@ -151,7 +156,7 @@ class RealLoop:
         import control
 
         j, kept = self.jac, self.kept
-        m = np.linalg.solve(np.eye(2) - j.D_u[:2], np.eye(2))
+        m = command_gain(j.D_u)
         cols = [self.scenario.slot_of[lid] for lid in self.scenario.external]
         c_out = (j.C + j.D_u @ m @ j.C[:2])[:, kept]
         d_out = (j.D_r + j.D_u @ m @ j.D_r[:2])[:, cols]
@@ -194,11 +199,6 @@ class RealLoop:
             "margins": {k: v.as_dict() for k, v in self.margins.items()},
             "ideal": [c.as_dict() for c in self.ideal],
         }
-
-
-def _closed(j: LoopJacobians) -> tuple[np.ndarray, np.ndarray]:
-    m = np.linalg.solve(np.eye(2) - j.D_u[:2], np.eye(2))
-    return j.A + j.B_u @ m @ j.C[:2], j.B_r + j.B_u @ m @ j.D_r[:2]
 
 
 def modes_of(a: np.ndarray, names: Sequence[str]) -> list[Mode]:
@@ -251,27 +251,9 @@ def ideal_loop_transfer(model):
     """L(s) of the ideal model broken at the actuator input (nu -> actuator), negative feedback."""
     import control
 
-    from .linear_models import (_siso_block, error_controller_block, error_controller_gains,
-                                integrator_chain_block, reference_model_block)
-
-    r = model.relative_degree
-    kp, ki = error_controller_gains(r, model.gain_dict, model.rd2_integrator_on)
-    blocks = [reference_model_block(model.rm_coefficients, model.pch), error_controller_block(kp, ki),
-              _siso_block(model.actuator.transfer_function(), "u_act", "nu_hat", "actuator"),
-              integrator_chain_block(r)]
-    sums = [control.summing_junction([f"y_rm[{i}]", f"-y[{i}]"], f"e[{i}]", name=f"error{i}") for i in range(r)]
-    sums.append(control.summing_junction(["nu_rm", "nu_c"], "nu", name="pseudo_control"))
-    achieved = "nu_hat"
-    if model.inner is not None:
-        blocks.append(_siso_block(model.inner.transfer_function(), "nu_hat", "inner_out", "inner_rm"))
-        achieved = "inner_out"
-    sums.append(control.summing_junction([achieved], "w", name="model_error"))
-    if model.pch:
-        sums.append(control.summing_junction(["nu", "-nu_hat"], "nu_h", name="hedge"))
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        g = control.interconnect(blocks + sums,
-                                 inputs=["u_act"], outputs=["nu"])
+        warnings.simplefilter("ignore")  # y_cmd and delta unconnected (zero), auxiliary outputs unused
+        g = control.interconnect(diagram(model, actuator_input="u_act"), inputs=["u_act"], outputs=["nu"])
     a, b, c, d = minimal_realisation(g.A, g.B, g.C, g.D)
     return control.ss(a, -b, c, -d) if a.size else control.ss([], [], [], -d)
 
@@ -367,7 +349,7 @@ def analyse_real_loop(scenario: Scenario, *, margins: bool = True, ideal: bool =
     (False, 'unstable', 'h')
     """
     j = jac if jac is not None else jacobians(scenario)
-    a_full, b_full = _closed(j)
+    a_full, b_full = j.closed()
     kept = feedback_states(a_full)
     names_full = state_names(scenario)
     names = [names_full[i] for i in kept]
@@ -391,5 +373,5 @@ def analyse_real_loop(scenario: Scenario, *, margins: bool = True, ideal: bool =
     return out
 
 
-__all__ = ["RealLoop", "Mode", "IdealComparison", "analyse_real_loop", "state_names", "feedback_states", "modes_of",
+__all__ = ["eigenvalue_text", "RealLoop", "Mode", "IdealComparison", "analyse_real_loop", "state_names", "feedback_states", "modes_of",
            "ideal_model", "ideal_poles", "ideal_loop_transfer", "pair_poles", "NEUTRAL"]

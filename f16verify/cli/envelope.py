@@ -48,11 +48,9 @@ def parse_range(text: str, option: str) -> list[float]:
     return values
 
 
-def _fmt(z: complex) -> str:
-    return f"{z.real:.4g}" + (f" ± {abs(z.imag):.4g}j" if z.imag else "")
-
-
 def _print_point(rl) -> None:
+    from ..analysis.real_loop import eigenvalue_text
+
     d = rl.as_dict()
     typer.echo(f"real closed loop {' + '.join(d['loops'])} at V = {d['speed']:g} m/s, h = {d['altitude']:g} m, "
                f"gamma = {d['gamma_deg']:g} deg: alpha {d['trim']['alpha_deg']:.3f} deg, elevator "
@@ -60,18 +58,18 @@ def _print_point(rl) -> None:
                f"(equilibrium residual {d['equilibrium_residual']:.1e})")
     ls = rl.least_stable
     verdict = "STABLE" if rl.stable else ("SLOWLY UNSTABLE" if rl.slowly_unstable else "UNSTABLE")
-    typer.echo(f"  {verdict}: least-stable mode {_fmt(ls.eigenvalue)} 1/s "
+    typer.echo(f"  {verdict}: least-stable mode {eigenvalue_text(ls.eigenvalue)} 1/s "
                f"(damping {ls.zeta:.3f}), lives in {ls.lives_in}")
     typer.echo(f"  {'eigenvalue [1/s]':<24} {'kind':<9} {'damping':>8} {'wn [rad/s]':>11}  lives in")
     for m in rl.modes:
-        typer.echo(f"  {_fmt(m.eigenvalue):<24} {m.kind:<9} {m.zeta:>8.3f} {m.wn:>11.4g}  {m.lives_in}")
+        typer.echo(f"  {eigenvalue_text(m.eigenvalue):<24} {m.kind:<9} {m.zeta:>8.3f} {m.wn:>11.4g}  {m.lives_in}")
     for ch, mg in rl.margins.items():
         typer.echo(f"  margins at the {ch} command: gain {mg.gain_margin_db:.2f} dB, phase {mg.phase_margin_deg:.1f} deg, "
                    f"delay {mg.delay_margin_s:.3g} s, disk {mg.disk_margin:.3f} (±{mg.disk_gain_margin_db:.2f} dB, "
                    f"±{mg.disk_phase_margin_deg:.1f} deg)" + ("" if mg.closed_loop_stable else
                                                               "  [closed loop unstable: no guarantee]"))
     for c in rl.ideal:
-        pairs = "; ".join(f"{_fmt(p)} -> {_fmt(q)}" for p, q in zip(c.poles, c.paired) if p.imag >= 0)
+        pairs = "; ".join(f"{eigenvalue_text(p)} -> {eigenvalue_text(q)}" for p, q in zip(c.poles, c.paired) if p.imag >= 0)
         typer.echo(f"  ideal inversion {c.loop} ({c.situation}): poles -> nearest real-loop poles: {pairs}")
         mg = c.margins
         typer.echo(f"    margins at the ideal model's actuator input: phase {mg.phase_margin_deg:.1f} deg, "
@@ -150,8 +148,7 @@ def register(app: typer.Typer) -> None:
                    "elevator_rate_lift": rate_lift,
                    "nz1_thesis_denominator": nz1_denominator, "rd2_integrator_on": rd2_integrator}
         try:
-            from ..analysis.envelope import envelope_map
-            from ..analysis.real_loop import analyse_real_loop
+            from ..analysis.envelope import EnvelopeMap, envelope_map, linearised_point
             from ..plant.aircraft import F16
             from ..sim.scenario import Scenario
 
@@ -160,13 +157,9 @@ def register(app: typer.Typer) -> None:
             template = Scenario(loops=(loop, "V1") if velocity else (loop,), duration=1.0, gamma=math.radians(gamma),
                                 plant=F16(surface=plant_surface), **options)
             recorded = options | {"plant_surface": plant_surface, "velocity": velocity}
-            if len(speeds) == 1 and len(altitudes) == 1:
-                from dataclasses import replace
-
-                rl = None
-                emap = envelope_map(template, speeds, altitudes, options=recorded)
-                if emap.points[0].trimmed:
-                    rl = analyse_real_loop(replace(template, speed=speeds[0], altitude=altitudes[0]))
+            if len(speeds) == 1 and len(altitudes) == 1:  # one linearisation serves the point and the print
+                point, rl = linearised_point(template, speeds[0], altitudes[0], ideal=True)
+                emap = EnvelopeMap.of(template, speeds, altitudes, [point], recorded)
             else:
                 rl = None
                 emap = envelope_map(template, speeds, altitudes, jobs=jobs, options=recorded)

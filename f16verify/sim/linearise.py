@@ -116,6 +116,13 @@ def loop_jacobian(z0, steps, nx, nr, m, jac, f0):
     return E.OK, -1
 
 
+def command_gain(d_u: np.ndarray) -> np.ndarray:
+    """(I - D_u)^-1 of the actuator commands' own feedthrough (rows eta_cmd, dth_cmd): closing the
+    loop solves u = C x + D_r r + D_u u as u = (I - D_u)^-1 (C x + D_r r), the algebraic loop of the
+    elevator acceleration (3.69) included."""
+    return np.linalg.solve(np.eye(2) - d_u[:2], np.eye(2))
+
+
 class LoopJacobians(NamedTuple):
     """The broken-loop matrices at one operating point (full state :data:`~f16verify.sim.kernel.STATE_NAMES`).
 
@@ -138,6 +145,11 @@ class LoopJacobians(NamedTuple):
     residual: float
     trim: object
     trim_values: dict
+
+    def closed(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B_r) of the closed loop: the actuators driven by the controller's commands."""
+        m = command_gain(self.D_u)
+        return self.A + self.B_u @ m @ self.C[:2], self.B_r + self.B_u @ m @ self.D_r[:2]
 
 
 def feedback_states(a: np.ndarray) -> list[int]:
@@ -228,7 +240,7 @@ def jacobians(scenario: Scenario, *, rel_step: float = REL_STEP, equilibrium: bo
     def closed(jac_, f0_, u_):
         a, bu, c, du = jac_[:nx, :nx], jac_[:nx, nx + N_SLOTS:], jac_[nx:nx + 2, :nx], jac_[nx:nx + 2, nx + N_SLOTS:]
         gap = f0_[nx:nx + 2] - u_  # controller command minus the actuator command
-        m = np.linalg.solve(np.eye(2) - du, np.eye(2))
+        m = command_gain(du)
         return a + bu @ m @ c, f0_[:nx] + bu @ m @ gap, m @ gap, m @ c
 
     # the plant stays at its trim; the actuators and the controller states are solved for. States that

@@ -493,10 +493,6 @@ def designed_stability(case) -> ProcedureResult:
     return ProcedureResult(values=values, tables=tables, figures=figures)
 
 
-def _fmt_z(z: complex) -> str:
-    return f"{z.real:.4g}" + (f" ± {abs(z.imag):.4g}j" if abs(z.imag) > 0 else "")
-
-
 def _speed_ranges(emap, altitude_index: int, test) -> str:
     """The speed intervals of one grid row whose points pass ``test``, e.g. '130-200 m/s'."""
     n = len(emap.speeds)
@@ -526,7 +522,7 @@ def envelope_clearance(case) -> ProcedureResult:
     """
     from ..analysis.envelope import design_region, envelope_map
     from ..analysis.figures import plot_envelope
-    from ..analysis.real_loop import analyse_real_loop, design_compliance, mode_owner
+    from ..analysis.real_loop import analyse_real_loop, design_compliance, eigenvalue_text, mode_owner
     from .plots import style, to_svg
 
     setup = case.runs[0].scenario
@@ -570,14 +566,14 @@ def envelope_clearance(case) -> ProcedureResult:
         "title": f"Real closed loop {' + '.join(sc.slot_of)} linearised at {at} (equilibrium residual "
                  f"{rl.jac.residual:.1e}): every mode, the states it lives in and the loop it belongs to",
         "columns": ["eigenvalue [1/s]", "kind", "damping", "wn [rad/s]", "lives in (participation)", "loop"],
-        "rows": [[_fmt_z(m.eigenvalue), m.kind + (f" (doubles in {m.time_to_double:.3g} s)" if m.kind == "unstable"
+        "rows": [[eigenvalue_text(m.eigenvalue), m.kind + (f" (doubles in {m.time_to_double:.3g} s)" if m.kind == "unstable"
                                                   else ""),
                   f"{m.zeta:.3f}", f"{m.wn:.4g}", m.lives_in, mode_owner(m, sc) or "internal"] for m in rl.modes]}]
     rows = []
     for c in rl.ideal:
         for p, q, d in zip(c.poles, c.paired, c.distance):
             if p.imag >= 0:
-                rows.append([c.loop, c.situation, _fmt_z(p), _fmt_z(q), f"{d:.3g}"])
+                rows.append([c.loop, c.situation, eigenvalue_text(p), eigenvalue_text(q), f"{d:.3g}"])
     tables.append({"title": "Ideal inversion (thesis §4.2: plant, inversion and model cancel) against the real loop: "
                             "each ideal pole and its nearest real-loop pole (one-to-one)",
                    "columns": ["loop", "ideal situation", "ideal pole [1/s]", "real-loop pole [1/s]", "distance [1/s]"],

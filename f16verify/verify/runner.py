@@ -226,10 +226,12 @@ def _figures(case: Case, results: dict, proc: ProcedureResult, case_dir: Path) -
 
 def _real_loop_tables(ctx: RunContext) -> list[dict]:
     """The linearised real loops the checks used (metric real_loop): modes and margins at the trim."""
+    from ..analysis.real_loop import eigenvalue_text
+
     out = []
     for name, rl in getattr(ctx, "_real_loops", {}).items():
         tp = rl.jac.trim
-        rows = [[f"{m.eigenvalue.real:.4g}" + (f" ± {abs(m.eigenvalue.imag):.4g}j" if m.eigenvalue.imag else ""),
+        rows = [[eigenvalue_text(m.eigenvalue),
                  m.kind, f"{m.zeta:.3f}", f"{m.wn:.4g}", m.lives_in] for m in rl.modes]
         margins = "; ".join(f"{ch}: disk {mg.disk_margin:.3f}, PM {mg.phase_margin_deg:.1f} deg, "
                             f"GM {mg.gain_margin_db:.1f} dB, delay {mg.delay_margin_s:.3g} s"
