@@ -46,8 +46,8 @@ class AircraftParams(NamedTuple):
     lift_damping: bool
     elevator_acceleration_lift: bool
     elevator_rate_lift: bool
-    aero: tuple = tuple(A.NOMINAL_AERO)  # the AeroPerturbation's 12 numbers (issue 12)
-    aero_active: bool = False  # False: the nominal coefficients (no extra evaluation)
+    aero: tuple  # the AeroPerturbation's 12 numbers (issue 12)
+    aero_active: bool  # False: the nominal coefficients (no extra evaluation)
 
 
 # The quantity record written by ``evaluate`` (the "sensor block" of Fig. 35), SI and rad; the

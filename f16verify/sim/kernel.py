@@ -60,8 +60,8 @@ class ClosedLoop(NamedTuple):
     trim_elevator: float  # [rad] commanded while no loop commands the elevator
     trim_throttle: float  # commanded while no loop commands the throttle
     onboard_elevator: ActuatorParams  # the actuator model of the laws' elevator acceleration (3.69)
-    elevator_delay: float = 0.0  # [s] pure delay of the elevator command (second-order Pade), 0: none
-    plant_is_onboard: bool = False  # the plant's values are the on-board model's: one evaluation serves both
+    elevator_delay: float  # [s] pure delay of the elevator command (second-order Pade), 0: none
+    plant_is_onboard: bool  # the plant's values are the on-board model's: one evaluation serves both
 
 
 class RunStatus(NamedTuple):
