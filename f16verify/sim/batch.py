@@ -25,9 +25,10 @@ from .simulator import prepare, result_of, stage_commands
 STATUS_FIELDS = 5  # RunStatus: last, code, value, time, inversion_flags
 
 if NO_JIT:  # pragma: no cover - the plain-Python debug mode
-    prange = range
+    prange, List = range, list
 else:
     from numba import prange
+    from numba.typed import List
 
 
 @njit(parallel=True)
@@ -43,6 +44,20 @@ def run_batch(n_members, x0s, n_steps, dt, cmds, models, logs, slot_logs, status
         status[i, 2] = st.value
         status[i, 3] = st.time
         status[i, 4] = st.inversion_flags
+
+
+@njit
+def _list_of(first):
+    """A typed list holding ``first`` (built in compiled, cached code: the typed list's own methods,
+    called from Python, would be compiled anew in every process, about 2 s each)."""
+    out = List()
+    out.append(first)
+    return out
+
+
+@njit
+def _append(models, item):
+    models.append(item)
 
 
 def fly_batch(scenarios: Sequence[Scenario]) -> list[SimulationResult]:
@@ -65,8 +80,6 @@ def fly_batch(scenarios: Sequence[Scenario]) -> list[SimulationResult]:
     TrimError, EnvelopeError
         A member that does not trim (the caller decides whether that fails the member only).
     """
-    from numba.typed import List
-
     ensure_kernels()
     if not scenarios:
         return []
@@ -82,9 +95,9 @@ def fly_batch(scenarios: Sequence[Scenario]) -> list[SimulationResult]:
         if sc.trim_point is None and key not in trims:
             trims[key] = trim(sc.plant, sc.speed, sc.altitude, sc.gamma)
         prepared.append(prepare(sc, sc.trim_point or trims[key]))
-    models = List()
-    for p in prepared:
-        models.append(p.model)
+    models = _list_of(prepared[0].model)
+    for p in prepared[1:]:
+        _append(models, p.model)
     x0s = np.stack([p.x0 for p in prepared])
     cmds = np.stack([stage_commands(sc, p) for sc, p in zip(scenarios, prepared)])
     logs = np.zeros((m, n + 1), K.LOG_DTYPE)
