@@ -29,9 +29,11 @@ def metric(fn: Callable) -> Callable:
 class RunContext:
     """Results of a case's runs by name (SimulationResult-like: ``r[name]``, ``r.t``)."""
 
-    def __init__(self, results: dict[str, Any], procedure: dict | None = None):
+    def __init__(self, results: dict[str, Any], procedure: dict | None = None, evidence: bool = True):
         self.results = results
         self.procedure = procedure or {}
+        # False for campaign members: only what the checks need (no margins for the case page's tables)
+        self.evidence = evidence
 
     def get(self, run: str | None):
         if run is None:
@@ -414,18 +416,21 @@ REAL_LOOP_QUANTITIES = ("max_real", "least_damping", "stable", "unstable_modes",
                         "disk_margin", "phase_margin", "gain_margin", "delay_margin", "feedthrough")
 
 
-def _real_loop(ctx, run):
-    """The linearised real closed loop of run ``run``'s scenario at its trim, computed once per case."""
+def _real_loop(ctx, run, margins: bool = True):
+    """The linearised real closed loop of run ``run``'s scenario at its trim, computed once per case
+    (its margins at the actuators only when asked for, or for the case page: ``ctx.evidence``)."""
     from ..analysis.real_loop import analyse_real_loop
 
     cache = ctx.__dict__.setdefault("_real_loops", {})
     key = run if run is not None else next(iter(ctx.results))
-    if key not in cache:
+    margins = margins or getattr(ctx, "evidence", True)
+    if key not in cache or (margins and not cache[key].margins):
         r = ctx.get(run)
         scenario = r.meta.get("scenario") if hasattr(r, "meta") else None
         if scenario is None or not hasattr(scenario, "slot_of"):
             raise CaseError(f"real_loop: run {key!r} is not a closed-loop simulation")
-        cache[key] = analyse_real_loop(scenario, ideal=False)
+        jac = cache[key].jac if key in cache else None
+        cache[key] = analyse_real_loop(scenario, margins=margins, ideal=False, jac=jac)
     return cache[key]
 
 
@@ -441,7 +446,7 @@ def real_loop(ctx, run=None, quantity="max_real", near=None, channel="elevator")
     """
     if quantity not in REAL_LOOP_QUANTITIES:
         raise CaseError(f"real_loop: unknown quantity {quantity!r}; valid: {', '.join(REAL_LOOP_QUANTITIES)}")
-    rl = _real_loop(ctx, run)
+    rl = _real_loop(ctx, run, margins=quantity in ("disk_margin", "phase_margin", "gain_margin", "delay_margin"))
     if quantity == "max_real":
         return float(rl.least_stable.eigenvalue.real)
     if quantity == "least_damping":
