@@ -59,7 +59,9 @@ def test_uncertainty_table_is_validated():
         {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": 1.1, "mean": 1.0}}},
         {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": "1.1"}}},
         {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": 1.1, "kind": "scale"}}},
-        {"samples": 0}, {"samples": 2.5}, {"pass_rate": 0.0}, {"pass_rate": 1.5}, {"seed": 3},
+        {"samples": 0}, {"samples": 2.5}, {"pass_rate": 0.0}, {"pass_rate": 1.5}, {"seed": -1}, {"seed": 1.5},
+            {"worst_case": 3}, {"worst_case": {"maxiter": 0}}, {"worst_case": {"pop": 3}}, {"worst_case": {"popsize": True}},
+            {"member": 3},
     ]
     for u in bad:
         with pytest.raises(CaseError):
@@ -318,5 +320,5 @@ def test_case_page_names_the_campaign_it_offers(tmp_path):
     from f16verify.verify.runner import run_case
 
     rec = run_case(case_from_dict(copy.deepcopy(CASE)), tmp_path)
-    text = rec["setup"]["campaign (f16verify campaign)"]
-    assert text.startswith("4 members, target pass rate 0.5") and "plant.iyy: uniform" in text
+    text = rec["setup"]["campaign"]
+    assert text.startswith("4 members (seed 0), target pass rate 0.5") and "plant.iyy: uniform" in text

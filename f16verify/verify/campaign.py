@@ -16,6 +16,8 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from ..errors import F16VerifyError
 from ..schema import FAIL, INFO
 from ..sim import fly_run
@@ -25,6 +27,7 @@ from .runner import evaluate_check
 from .uncertainty import perturbed
 
 CONFIDENCE = 0.95
+WORST_MARGIN = 1e3  # the objective's floor: a margin of -inf (no finite value) counts as -1e3
 
 
 def case_with(case: Case, values: dict[str, float], label: str) -> Case:
@@ -68,14 +71,17 @@ def parse_values(case: Case, text: str) -> dict[str, float]:
 
 
 def _margin(check) -> float:
-    """How far a check's value is on the passing side of its threshold (negative: failing), relative."""
+    """How far a check's value is on the passing side of its threshold (negative: failing), relative.
+
+    A check without a distance (``==``, a boolean) has +1 when it holds and -1 when it fails, so
+    that the smallest margin over a member's checks is that of a graded check unless one fails."""
     v, t, c = check.value, check.threshold, check.comparator
     if isinstance(v, bool) or isinstance(t, bool) or c == "==":
-        return 0.0 if check.verdict != FAIL else -1.0
+        return 1.0 if check.verdict != FAIL else -1.0
     try:
         v, tf = float(v), float(t[0] if isinstance(t, (list, tuple)) else t)
     except (TypeError, ValueError):
-        return 0.0 if check.verdict != FAIL else -1.0
+        return 1.0 if check.verdict != FAIL else -1.0
     if not math.isfinite(v):
         return -math.inf
     if c == "in":
@@ -100,7 +106,7 @@ def _judged(case: Case, values: dict, results: dict, reasons: list[str]) -> dict
     """The member record from its runs' results: every check of the case evaluated on them."""
     if reasons:
         return _not_flown(case, values, "; ".join(reasons))
-    ctx = RunContext(results)
+    ctx = RunContext(results, evidence=False)
     checks = [evaluate_check(spec, ctx) for spec in case.checks]
     stopped = [f"run {n}: {r.reason}" for n, r in results.items() if not r.completed]
     failed = [c.name for c in checks if c.verdict == FAIL]
@@ -202,6 +208,94 @@ def _dask_members(tasks: list, scheduler: str | None, workers: int | None, progr
     return members, interrupted
 
 
+def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress=None,
+                scheduler: str | None = None, workers: int | None = None) -> tuple[list[dict], bool]:
+    """Fly members 0..samples-1 of ``case``: (every member's full record sorted by k, interrupted).
+
+    A full record is ``{k, params, passed, reason, checks: [{verdict, value, margin}]}`` with one
+    entry per check of the case (in the case's order).  Embedded: chunks on ``jobs`` local
+    processes; ``scheduler``/``workers``: the same chunks on a Dask cluster.
+    """
+    ks = list(range(samples))
+    size = max(1, math.ceil(samples / max(1, jobs * 4)))
+    tasks = [(case, seed, ks[i:i + size]) for i in range(0, samples, size)]
+    members: list[dict] = []
+    interrupted = False
+    if scheduler is not None or workers is not None:
+        members, interrupted = _dask_members(tasks, scheduler, workers, progress, samples)
+    else:
+        try:
+            if jobs > 1 and len(tasks) > 1:
+                with ProcessPoolExecutor(max_workers=jobs) as pool:
+                    for part in pool.map(_chunk, tasks):
+                        members += part
+                        if progress:
+                            progress(len(members), samples)
+            else:
+                for t in tasks:
+                    members += _chunk(t)
+                    if progress:
+                        progress(len(members), samples)
+        except KeyboardInterrupt:
+            interrupted = True
+    if not members:
+        raise F16VerifyError("the campaign was interrupted before any member finished")
+    members.sort(key=lambda m: m["k"])
+    return members, interrupted
+
+
+def rank_correlations(case: Case, members: list[dict], i: int) -> list[tuple[str, float]]:
+    """Spearman rank correlation of check ``i``'s margin with every parameter over the members,
+    strongest first (a constant parameter or margin has none).  A negative value: the margin
+    shrinks as the parameter grows."""
+    from scipy.stats import rankdata
+
+    margins = np.array([m["checks"][i]["margin"] for m in members], dtype=float)
+    if margins.size < 3 or np.all(margins == margins[0]):
+        return []
+    rm = rankdata(margins)  # -inf (a member not flown) ranks lowest
+    out = []
+    for p in case.uncertainty.parameters:
+        x = np.array([m["params"][p.name] for m in members], dtype=float)
+        if np.all(x == x[0]):
+            continue
+        rho = float(np.corrcoef(rankdata(x), rm)[0, 1])
+        if math.isfinite(rho):
+            out.append((p.name, rho))
+    return sorted(out, key=lambda t: (-abs(t[1]), t[0]))
+
+
+def summarise(case: Case, members: list[dict], seed: int, samples_planned: int,
+              interrupted: bool = False) -> dict[str, Any]:
+    """The campaign summary of flown members (the document :func:`run_campaign` returns)."""
+    spec = case.uncertainty
+    n = len(members)
+    checks, worst = [], []
+    for i, spec_c in enumerate(case.checks):
+        verdicts = [m["checks"][i]["verdict"] for m in members]
+        if all(v == INFO for v in verdicts):
+            checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": None, "ci": None,
+                           "passed": None, "worst_member": None, "passes": None, "influence": []})
+            continue
+        passes = sum(v != FAIL for v in verdicts)
+        lo, hi = clopper_pearson(passes, n)
+        w = min(members, key=lambda m: (m["checks"][i]["margin"], m["k"]))
+        influence = [{"parameter": name, "rho": rho} for name, rho in rank_correlations(case, members, i)]
+        checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": passes / n,
+                       "passes": passes, "ci": [lo, hi], "passed": lo >= spec.pass_rate, "worst_member": w["k"],
+                       "influence": influence})
+        worst.append({"requirement": spec_c.requirement, "name": spec_c.name, "k": w["k"], "params": w["params"],
+                      "value": w["checks"][i]["value"], "margin": w["checks"][i]["margin"]})
+    judged = [c for c in checks if c["passed"] is not None]
+    return {"case": case.id, "seed": seed, "samples": n, "samples_planned": samples_planned,
+            "interrupted": interrupted, "pass_rate_target": spec.pass_rate,
+            "confidence": CONFIDENCE, "parameters": [p.describe() for p in spec.parameters],
+            "checks": checks,
+            "members": [{"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
+                        for m in members],
+            "worst": worst, "passed": all(c["passed"] for c in judged)}
+
+
 def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: int = 1,
                  progress=None, scheduler: str | None = None, workers: int | None = None) -> dict[str, Any]:
     """Fly ``samples`` members of ``case`` (default: the case's ``uncertainty.samples``).
@@ -212,107 +306,77 @@ def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: in
     the campaign reports the members that finished (``interrupted`` true).
 
     Returns ``{"case", "seed", "samples", "pass_rate_target", "parameters", "checks": [{"requirement",
-    "name", "pass_rate", "ci", "passed", "worst_member"}], "members": [{"k", "params", "passed",
-    "reason"}], "worst": [...], "passed"}``; a check without a criterion (INFO) has no pass rate.
+    "name", "pass_rate", "passes", "ci", "passed", "worst_member", "influence"}], "members": [{"k",
+    "params", "passed", "reason"}], "worst": [...], "passed"}``; a check without a criterion (INFO)
+    has no pass rate; ``influence`` lists the parameters by the rank correlation of the check's
+    margin with them (:func:`rank_correlations`).
     """
     if case.uncertainty is None:
         raise F16VerifyError(f"case {case.id} has no [uncertainty] table")
-    spec = case.uncertainty
-    n = int(samples or spec.samples)
+    n = int(samples or case.uncertainty.samples)
     if n < 1:
         raise F16VerifyError("a campaign needs at least one member")
-    ks = list(range(n))
-    size = max(1, math.ceil(n / max(1, jobs * 4)))
-    chunks = [ks[i:i + size] for i in range(0, n, size)]
-    members: list[dict] = []
-    interrupted = False
-    tasks = [(case, seed, c) for c in chunks]
-    if scheduler is not None or workers is not None:
-        members, interrupted = _dask_members(tasks, scheduler, workers, progress, n)
-    else:
-        try:
-            if jobs > 1 and len(chunks) > 1:
-                with ProcessPoolExecutor(max_workers=jobs) as pool:
-                    for part in pool.map(_chunk, tasks):
-                        members += part
-                        if progress:
-                            progress(len(members), n)
-            else:
-                for t in tasks:
-                    members += _chunk(t)
-                    if progress:
-                        progress(len(members), n)
-        except KeyboardInterrupt:
-            interrupted = True
-    if not members:
-        raise F16VerifyError("the campaign was interrupted before any member finished")
-    members.sort(key=lambda m: m["k"])
-    n_planned, n = n, len(members)
-    checks, worst = [], []
-    for i, spec_c in enumerate(case.checks):
-        verdicts = [m["checks"][i]["verdict"] for m in members]
-        if all(v == INFO for v in verdicts):
-            checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": None, "ci": None,
-                           "passed": None, "worst_member": None})
-            continue
-        passes = sum(v != FAIL for v in verdicts)
-        lo, hi = clopper_pearson(passes, n)
-        w = min(members, key=lambda m: (m["checks"][i]["margin"], m["k"]))
-        checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": passes / n,
-                       "ci": [lo, hi], "passed": lo >= spec.pass_rate, "worst_member": w["k"]})
-        worst.append({"requirement": spec_c.requirement, "name": spec_c.name, "k": w["k"], "params": w["params"],
-                      "value": w["checks"][i]["value"], "margin": w["checks"][i]["margin"]})
-    judged = [c for c in checks if c["passed"] is not None]
-    return {"case": case.id, "seed": seed, "samples": n, "samples_planned": n_planned, "interrupted": interrupted,
-            "pass_rate_target": spec.pass_rate,
-            "confidence": CONFIDENCE, "parameters": [p.describe() for p in spec.parameters],
-            "checks": checks,
-            "members": [{"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
-                        for m in members],
-            "worst": worst, "passed": all(c["passed"] for c in judged)}
+    members, interrupted = fly_members(case, n, seed, jobs, progress, scheduler, workers)
+    return summarise(case, members, seed, n, interrupted)
 
 
 class _Objective:
-    """The smallest margin over the case's judged checks at a parameter vector (picklable for workers)."""
+    """The smallest margin over the case's judged checks at parameter vectors (picklable for workers).
+
+    Called with one vector (a worker of a pool) or, vectorised, with the columns of an array of
+    shape (parameters, vectors): the whole population of a generation then flies as one batch
+    (:func:`fly_many`), the same numbers as one by one."""
 
     def __init__(self, case: Case, judged: list[int]):
         self.case, self.judged = case, judged
         self.names = [p.name for p in case.uncertainty.parameters]
 
-    def __call__(self, x) -> float:
-        rec = fly_values(self.case, dict(zip(self.names, (float(v) for v in x))))
+    def _value(self, rec: dict) -> float:
         margins = [rec["checks"][i]["margin"] for i in self.judged]
         m = min(margins) if margins else 0.0
-        return 1e6 if not math.isfinite(m) else float(m)
+        # a member that diverges, leaves the envelope or gives NaN is the worst there is
+        return max(float(m), -WORST_MARGIN)
+
+    def __call__(self, x):
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1:
+            return self._value(fly_values(self.case, dict(zip(self.names, (float(v) for v in x)))))
+        recs = fly_many(self.case, [dict(zip(self.names, (float(v) for v in col))) for col in x.T])
+        return np.array([self._value(r) for r in recs])
 
 
-def worst_case_search(case: Case, seed: int = 0, maxiter: int = 8, popsize: int = 5, jobs: int = 1) -> dict[str, Any]:
+def worst_case_search(case: Case, seed: int = 0, maxiter: int = 8, popsize: int = 5, jobs: int = 1,
+                      only: list[int] | None = None) -> dict[str, Any]:
     """Search the parameter bounds for the vector that minimises the smallest check margin.
 
     ``scipy.optimize.differential_evolution`` (seeded with ``seed``, no gradient polish: the
     objective is a simulation) over the bounds of every parameter (uniform/truncnormal: low..high,
     normal: mean +- 3 std), minimising the smallest relative margin over the checks with a
-    criterion.  Returns the worst vector found with every check's value, margin and verdict
-    there; it can be flown again with ``f16verify run CASE --params NAME=VALUE,...``.
+    criterion (or over the checks of index ``only``, e.g. those that pass nominally; a margin of
+    -inf counts as -:data:`WORST_MARGIN`).  Returns the worst vector found with those checks'
+    value, margin and verdict there; it can be flown again with ``f16verify run CASE --params
+    NAME=VALUE,...``.
     """
     from scipy.optimize import differential_evolution
 
     if case.uncertainty is None:
         raise F16VerifyError(f"case {case.id} has no [uncertainty] table")
-    judged = [i for i, c in enumerate(case.checks) if c.comparator != "info"]
+    judged = [i for i, c in enumerate(case.checks) if c.comparator != "info" and (only is None or i in only)]
     names = [p.name for p in case.uncertainty.parameters]
     bounds = [p.bounds() for p in case.uncertainty.parameters]
     objective = _Objective(case, judged)
 
     pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
     try:
+        # deferred updating either way: one generation at a time, so the search (and its result)
+        # is the same on one process (the generation as one batch) and on a pool
         res = differential_evolution(objective, bounds, seed=seed, maxiter=maxiter, popsize=popsize, polish=False,
-                                     tol=0.0, updating="deferred" if pool else "immediate",
+                                     tol=0.0, updating="deferred", vectorized=pool is None,
                                      workers=pool.map if pool else 1)
     finally:
         if pool:
             pool.shutdown()
-    # every evaluated vector again, to read every check's margin there (cheap beside the search)
+    # the worst vector flown again, to read every check's value, margin and verdict there
     best = dict(zip(names, (float(v) for v in res.x)))
     rec = fly_values(case, best)
     worst = []
@@ -321,6 +385,7 @@ def worst_case_search(case: Case, seed: int = 0, maxiter: int = 8, popsize: int 
         worst.append({"requirement": c.requirement, "name": c.name, "params": best,
                       "value": rec["checks"][i]["value"], "margin": rec["checks"][i]["margin"],
                       "verdict": rec["checks"][i]["verdict"]})
-    return {"case": case.id, "seed": seed, "evaluations": int(res.nfev), "objective": "smallest relative margin",
-            "params": best, "margin": float(res.fun), "passed": rec["passed"], "reason": rec["reason"],
-            "checks": worst}
+    flown = (int(res.nit) + 1) * popsize * len(names)  # the initial population and every generation
+    return {"case": case.id, "seed": seed, "evaluations": flown, "objective": "smallest relative margin",
+            "params": best, "margin": float(res.fun), "passed": all(c["verdict"] != FAIL for c in worst),
+            "reason": rec["reason"], "checks": worst}

@@ -96,10 +96,11 @@ def _setup_view(case: Case) -> dict:
                 view[f"run {run.name}: {key}"] = other.get(key, "-")
     if len(case.runs) > 1:
         view["runs"] = ", ".join(r.name for r in case.runs)
-    if case.uncertainty is not None:  # flown by `f16verify campaign`, not by this run
+    if case.uncertainty is not None:  # flown after the nominal runs (campaign_record.add_campaign)
         u = case.uncertainty
-        view["campaign (f16verify campaign)"] = (f"{u.samples} members, target pass rate {u.pass_rate:g}: "
-                                                 + "; ".join(p.describe() for p in u.parameters))
+        view["campaign"] = (f"{u.samples} members (seed {u.seed}), target pass rate {u.pass_rate:g}"
+                            + (", worst-case search" if u.worst_case is not None else "") + ": "
+                            + "; ".join(p.describe() for p in u.parameters))
     return view
 
 

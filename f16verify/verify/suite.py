@@ -47,7 +47,13 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
     """(record, None), or the record of a case that could not be run and the one-line reason."""
     path, out, member = (*args, None)[:3]
     try:
-        return run_case(_load(path, member), Path(out)), None
+        case = _load(path, member)
+        record = run_case(case, Path(out))
+        if member is None and case.uncertainty is not None:  # a campaign case: its campaign too
+            from .campaign_record import add_campaign
+
+            record = add_campaign(record, case, Path(out) / "cases" / case.id)
+        return record, None
     except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
         message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
         return error_record(Path(path), message), message

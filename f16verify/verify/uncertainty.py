@@ -4,8 +4,13 @@ A case file may declare how the aircraft that flies (the *plant*) and the *on-bo
 the inversion may differ from their nominal values, separately::
 
     [uncertainty]
-    samples = 20          # members a campaign flies by default
+    samples = 40          # members run-all flies (and `campaign` by default)
     pass_rate = 0.9       # target: the lower 95 % Clopper-Pearson bound of every required check's pass rate
+    seed = 0              # the campaign's seed in run-all (default 0)
+
+    [uncertainty.worst_case]   # optional: run-all also searches the bounds for the worst vector
+    maxiter = 8                # differential-evolution generations
+    popsize = 5                # population per parameter
 
     [uncertainty.parameters]
     "onboard.iyy" = { distribution = "uniform", low = 0.9, high = 1.1 }            # factor on the nominal
@@ -97,12 +102,22 @@ class Parameter:
 
 
 @dataclass(frozen=True)
+class WorstCaseSpec:
+    """The ``[uncertainty.worst_case]`` table: the size of run-all's worst-case search."""
+
+    maxiter: int = 8  # differential-evolution generations
+    popsize: int = 5  # population size per parameter
+
+
+@dataclass(frozen=True)
 class UncertaintySpec:
     """The validated ``[uncertainty]`` table."""
 
     parameters: tuple[Parameter, ...]
     samples: int = 20
     pass_rate: float = 0.9
+    seed: int = 0
+    worst_case: WorstCaseSpec | None = None
 
     def member(self, seed: int, k: int) -> dict[str, float]:
         """The drawn values of member ``k`` of a campaign with ``seed`` (depends on (seed, k) only)."""
@@ -122,7 +137,7 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
     """Validate the ``[uncertainty]`` table of a case of ``kind`` (one :class:`CaseError` line per problem)."""
     if not isinstance(table, dict):
         raise ctx.error("uncertainty", "expected a table")
-    allowed = {"samples", "pass_rate", "parameters"}
+    allowed = {"samples", "pass_rate", "parameters", "seed", "worst_case"}
     for key in table:
         if key not in allowed:
             raise ctx.error(f"uncertainty.{key}", f"unknown key; valid keys: {', '.join(sorted(allowed))}")
@@ -131,6 +146,10 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
     samples = table.get("samples", 20)
     if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_SAMPLES:
         raise ctx.error("uncertainty.samples", f"expected an integer 1..{MAX_SAMPLES}, got {samples!r}")
+    seed = table.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise ctx.error("uncertainty.seed", f"expected a non-negative integer, got {seed!r}")
+    worst = _worst_case(ctx, table["worst_case"]) if "worst_case" in table else None
     rate = _number(ctx, "uncertainty.pass_rate", table.get("pass_rate", 0.9))
     if not 0.0 < rate <= 1.0:
         raise ctx.error("uncertainty.pass_rate", f"a target pass rate is in (0, 1], not {rate:g}")
@@ -181,7 +200,23 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
             if nums["low"] <= 0.0:
                 raise ctx.error(f"{where}.low", f"a factor must stay positive, not {nums['low']:g}")
         out.append(Parameter(name, dist, tuple(nums.items()), pkind))
-    return UncertaintySpec(tuple(out), samples, rate)
+    return UncertaintySpec(tuple(out), samples, rate, seed, worst)
+
+
+def _worst_case(ctx, table: Any) -> WorstCaseSpec:
+    if not isinstance(table, dict):
+        raise ctx.error("uncertainty.worst_case", "expected a table { maxiter = 8, popsize = 5 }")
+    limits = {"maxiter": (1, 200), "popsize": (2, 50)}
+    for key in table:
+        if key not in limits:
+            raise ctx.error(f"uncertainty.worst_case.{key}", f"unknown key; valid keys: {', '.join(limits)}")
+    values = {}
+    for key, (lo, hi) in limits.items():
+        v = table.get(key, getattr(WorstCaseSpec, key))
+        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+            raise ctx.error(f"uncertainty.worst_case.{key}", f"expected an integer {lo}..{hi}, got {v!r}")
+        values[key] = v
+    return WorstCaseSpec(**values)
 
 
 def _applied(nominal: float, value: float, kind: str) -> float:

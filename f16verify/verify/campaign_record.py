@@ -1,0 +1,243 @@
+"""A campaign case's campaign in its case record: the EXT-11/EXT-12 checks, tables and figure.
+
+``run-all`` (and ``run``) fly a case with an ``[uncertainty]`` table nominally and then its
+campaign with the case's own member count and seed (:func:`add_campaign`); ``f16verify
+campaign`` flies the same members with the N it is asked for.  The robustness claim (EXT-11) is
+made only for the checks that pass nominally: a check that fails nominally gets its pass rate
+reported (INFO), since no uncertainty can make a claim hold that fails for the nominal aircraft.
+A campaign check PASSes when the lower 95 % Clopper-Pearson bound of its pass rate reaches the
+case's target rate (``uncertainty.pass_rate``).  With ``[uncertainty.worst_case]`` a seeded
+differential-evolution search over the bounds adds one EXT-12 check: the smallest relative margin
+of the nominally passing checks at the worst vector found (PASS when it is not negative).
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+from ..schema import FAIL
+from .aggregate import case_verdict, status_fails
+from .campaign import CONFIDENCE, fly_many, fly_members, summarise, worst_case_search
+from .cases import Case
+from .checks import Check, judge
+
+ROBUSTNESS, WORST_CASE = "EXT-11", "EXT-12"
+WORST_LISTED = 8  # failing members listed in the report table
+
+
+def members_needed(target: float, confidence: float = CONFIDENCE) -> int:
+    """The fewest members whose all-pass lower Clopper-Pearson bound reaches ``target``:
+    ((1 - confidence)/2)^(1/n) >= target."""
+    if target >= 1.0:
+        return math.inf  # type: ignore[return-value]
+    return math.ceil(math.log((1.0 - confidence) / 2.0) / math.log(target))
+
+
+def rerun_member(case_id: str, k: int, seed: int) -> str:
+    """The command that flies member ``k`` of seed ``seed`` alone (the same numbers)."""
+    return f"f16verify run {case_id} --member {k} --seed {seed}"
+
+
+def rerun_values(case_id: str, params: dict[str, float]) -> str:
+    """The command that flies the case with these parameter values (round-trip precision)."""
+    return f"f16verify run {case_id} --params " + ",".join(f"{n}={v:.17g}" for n, v in params.items())
+
+
+def _params_text(params: dict[str, float]) -> str:
+    return ", ".join(f"{n} = {v:.4g}" for n, v in params.items())
+
+
+def nominal_values(case: Case) -> dict[str, float]:
+    """Every parameter at its nominal value: factor 1, offset 0."""
+    return {p.name: 1.0 if p.kind == "factor" else 0.0 for p in case.uncertainty.parameters}
+
+
+def one_at_a_time(case: Case) -> list[dict]:
+    """Each parameter alone at its lower and its upper bound, the others nominal: ``[{parameter,
+    value, record}]`` with the member record of :func:`.campaign.fly_many` (every check's verdict
+    and margin there).  What a failing campaign check's explanation rests on: which parameter
+    breaks it by itself, and which failures need a combination."""
+    base = nominal_values(case)
+    points = [(p.name, b) for p in case.uncertainty.parameters for b in p.bounds()]
+    records = fly_many(case, [{**base, name: b} for name, b in points])
+    return [{"parameter": name, "value": b, "record": rec} for (name, b), rec in zip(points, records)]
+
+
+def _alone(oat: list[dict], i: int) -> list[str]:
+    return [f"{o['parameter']} = {o['value']:g}" for o in oat if o["record"]["checks"][i]["verdict"] == FAIL]
+
+
+def robustness_checks(case: Case, nominal: list[dict], summary: dict, oat: list[dict]) -> list[Check]:
+    """One EXT-11 check per case check with a criterion (INFO where it fails nominally); a check
+    that members fail says which parameters fail it alone at a bound (``oat``, :func:`one_at_a_time`)."""
+    out = []
+    n, target, seed = summary["samples"], summary["pass_rate_target"], summary["seed"]
+    for i, c in enumerate(summary["checks"]):
+        if c["pass_rate"] is None:
+            continue
+        lo, hi = c["ci"]
+        text = (f"{c['passes']} of {n} members pass (rate {c['pass_rate']:.3f}, 95 % interval [{lo:.3f}, "
+                f"{hi:.3f}]); target {target:g}.")
+        if c["passes"] < n:
+            w = summary["worst"][[x["name"] for x in summary["worst"]].index(c["name"])]
+            text += (f" Worst member {w['k']} (relative margin {w['margin']:+.3g}; "
+                     f"{rerun_member(case.id, w['k'], seed)}): {_params_text(w['params'])}.")
+            alone = _alone(oat, i)
+            text += (f" Alone at a bound (the others nominal) {', '.join(alone)} fail{'s' if len(alone) == 1 else ''} it."
+                     if alone else " No parameter alone at its bounds fails it: the failures need a combination.")
+        elif lo < target:
+            text += (f" Every member passes, but {n} members cannot show the target: "
+                     f"{members_needed(target)} all-passing members are needed.")
+        if c["influence"]:
+            top = c["influence"][0]
+            text += f" The margin is most rank-correlated with {top['parameter']} (Spearman {top['rho']:+.2f})."
+        name = f"'{c['name']}' ({c['requirement']}): pass rate under uncertainty, lower 95 % bound"
+        details = {"check": c["name"], "requirement": c["requirement"], "passes": c["passes"], "members": n,
+                   "pass_rate": c["pass_rate"], "ci": c["ci"], "worst_member": c["worst_member"],
+                   "influence": c["influence"][:3]}
+        if nominal[i]["verdict"] == FAIL:
+            out.append(judge(ROBUSTNESS, name, lo, "info", None, unit="fraction", details=details,
+                             explanation="The check fails nominally: no robustness claim. " + text))
+        else:
+            out.append(judge(ROBUSTNESS, name, lo, ">=", target, unit="fraction", explanation=text,
+                             details=details))
+    return out
+
+
+def worst_case_check(case: Case, search: dict) -> Check:
+    """The EXT-12 check of a worst-case search over the nominally passing checks."""
+    failing = [c for c in search["checks"] if c["verdict"] == FAIL]
+    text = (f"Differential evolution (seed {search['seed']}, {search['evaluations']} runs of the case) over the "
+            f"bounds; worst vector {_params_text(search['params'])} ({rerun_values(case.id, search['params'])}).")
+    if failing:
+        text += " There, these nominally passing checks fail: " + "; ".join(
+            f"'{c['name']}' (margin {c['margin']:+.3g})" for c in failing) + "."
+    else:
+        tight = min(search["checks"], key=lambda c: c["margin"])
+        text += f" Every nominally passing check still holds; the tightest is '{tight['name']}'."
+    return judge(WORST_CASE, "smallest relative margin of the nominally passing checks at the worst vector found",
+                 search["margin"], ">=", 0.0, unit="", explanation=text,
+                 details={"params": search["params"], "evaluations": search["evaluations"]})
+
+
+def campaign_tables(case: Case, nominal: list[dict], summary: dict, search: dict | None,
+                    oat: list[dict]) -> list[dict]:
+    """The campaign's setup, pass rates, failing members and worst case as report tables."""
+    import numpy
+    import scipy
+
+    from .. import __version__
+
+    spec = case.uncertainty
+    setup_rows = [["members", f"{summary['samples']} (seed {summary['seed']}; member k draws from "
+                              f"SeedSequence({summary['seed']}, spawn_key=(k,)))"],
+                  ["target pass rate", f"{summary['pass_rate_target']:g} for the lower bound of the "
+                                       f"{CONFIDENCE:.0%} Clopper-Pearson interval"],
+                  *[["parameter", d] for d in summary["parameters"]],
+                  ["versions", f"f16verify {__version__}, numpy {numpy.__version__}, scipy {scipy.__version__}"],
+                  ["fly it with more members", f"f16verify campaign {case.id} --samples N --seed {summary['seed']}"]]
+    if spec.worst_case is not None:
+        setup_rows.insert(-2, ["worst-case search", f"differential evolution, maxiter {spec.worst_case.maxiter}, "
+                                                    f"popsize {spec.worst_case.popsize}, seed {summary['seed']}"])
+    rows = []
+    for i, c in enumerate(summary["checks"]):
+        if c["pass_rate"] is None:
+            continue
+        verdict = "-" if nominal[i]["verdict"] == FAIL else ("PASS" if c["passed"] else "FAIL")
+        infl = "; ".join(f"{x['parameter']} {x['rho']:+.2f}" for x in c["influence"][:2]) or "-"
+        rows.append([c["requirement"], c["name"], nominal[i]["verdict"], f"{c['passes']} / {summary['samples']}",
+                     f"[{c['ci'][0]:.3f}, {c['ci'][1]:.3f}]", verdict,
+                     "-" if c["passes"] == summary["samples"] else str(c["worst_member"]), infl])
+    tables = [{"title": f"Campaign setup ({ROBUSTNESS})", "columns": ["item", "value"], "rows": setup_rows},
+              {"title": f"Campaign: pass rate of every check over {summary['samples']} members ({ROBUSTNESS}; "
+                        "'-': the check fails nominally, no claim)",
+               "columns": ["requirement", "check", "nominal", "passes", "95 % interval", "campaign",
+                           "worst member", "rank correlation of the margin (Spearman)"],
+               "rows": rows}]
+    passing = {i for i, c in enumerate(nominal) if c["verdict"] != FAIL and c["comparator"] != "info"}
+    tables.append({"title": "Campaign: each parameter alone at its bounds (the others nominal): the nominally "
+                            "passing checks it fails",
+                   "columns": ["parameter", "value", "nominally passing checks it fails", "runs that stopped"],
+                   "rows": [[o["parameter"], f"{o['value']:g}",
+                             "; ".join(case.checks[i].name for i in sorted(passing)
+                                       if o["record"]["checks"][i]["verdict"] == FAIL) or "none",
+                             _stops(o["record"]["reason"])] for o in oat]})
+    failed = [m for m in summary["members"] if not m["passed"]]
+    if failed:
+        tables.append({"title": f"Campaign: failing members ({len(failed)} of {summary['samples']}"
+                                + (f", the first {WORST_LISTED}" if len(failed) > WORST_LISTED else "") + ")",
+                       "columns": ["member", "parameters", "reason", "fly it alone"],
+                       "rows": [[str(m["k"]), _params_text(m["params"]), m["reason"],
+                                 rerun_member(case.id, m["k"], summary["seed"])] for m in failed[:WORST_LISTED]]})
+    if search is not None:
+        tables.append({"title": f"Worst-case search ({WORST_CASE}): every nominally passing check at the worst "
+                                f"vector found ({rerun_values(case.id, search['params'])})",
+                       "columns": ["requirement", "check", "value", "relative margin", "verdict"],
+                       "rows": [[c["requirement"], c["name"], _value_text(c["value"]), f"{c['margin']:+.3g}",
+                                 c["verdict"]] for c in search["checks"]]})
+    return tables
+
+
+def _stops(reason: str) -> str:
+    """The part of a member's reason that says which runs stopped or were not flown."""
+    return "; ".join(p for p in reason.split("; ") if p and not p.startswith("failed: ")) or "-"
+
+
+def _value_text(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "-" if v is None else str(v)
+
+
+def add_campaign(record: dict, case: Case, case_dir: Path) -> dict:
+    """Fly the case's campaign (its ``samples`` and ``seed``) and add it to the nominal ``record``.
+
+    Adds ``record["campaign"]`` (the summary of :func:`.campaign.summarise`, with the worst-case
+    search under ``worst_case``), the EXT-11 (and EXT-12) checks, the campaign tables and the
+    figure; the case verdict is taken again over all checks.  A case whose nominal run did not
+    complete gets no campaign (its record says why).
+    """
+    t0 = time.perf_counter()
+    spec = case.uncertainty
+    n_case = len(case.checks)
+    nominal = record["checks"][:n_case]
+    if record["status"] == "error":
+        record["campaign"] = {"skipped": "the nominal case could not run"}
+        return record
+    members, _ = fly_members(case, spec.samples, spec.seed)
+    summary = summarise(case, members, spec.seed, spec.samples)
+    search = None
+    oat = one_at_a_time(case)
+    checks = robustness_checks(case, nominal, summary, oat)
+    passing = [i for i, c in enumerate(nominal) if c["verdict"] != FAIL and c["comparator"] != "info"]
+    if spec.worst_case is not None and passing:
+        search = worst_case_search(case, spec.seed, spec.worst_case.maxiter, spec.worst_case.popsize,
+                                   only=passing)
+        checks.append(worst_case_check(case, search))
+        summary["worst_case"] = search
+    record["campaign"] = summary
+    record["checks"] = record["checks"] + [c.to_dict() for c in checks]
+    for req in (ROBUSTNESS, WORST_CASE if search is not None else None):
+        if req and req not in record["requirements"]:
+            record["requirements"] = [*record["requirements"], req]
+    record["tables"] = record["tables"] + campaign_tables(case, nominal, summary, search, oat)
+    try:
+        from .campaign_plots import campaign_figure
+
+        svg = campaign_figure(case, members, summary, nominal)
+        if svg:
+            (case_dir / "campaign.svg").write_text(svg)
+            record["figures"] = record["figures"] + [{
+                "file": f"cases/{case.id}/campaign.svg",
+                "caption": f"Campaign of {summary['samples']} members: each check with the lowest pass rates "
+                           "against the parameter its margin is most rank-correlated with (o pass, x fail; "
+                           "dashed: the criterion)."}]
+    except Exception as exc:  # noqa: BLE001 - a broken plot must not lose the campaign's verdicts
+        record["tables"].append({"title": "campaign figure not drawn", "columns": ["reason"], "rows": [[repr(exc)]]})
+    record["wall_time_s"] = round(record.get("wall_time_s", 0.0) + time.perf_counter() - t0, 3)
+    record["run_failed"] = status_fails(record["status"], len(record["checks"]))
+    record["verdict"] = FAIL if record["run_failed"] else case_verdict(record["checks"])
+    return record
+

@@ -1,0 +1,116 @@
+"""A campaign case's campaign in its record (issue 12 item 5): EXT-11/EXT-12 checks, tables, figure."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from f16verify.schema import FAIL, INFO, PASS
+from f16verify.verify.campaign import clopper_pearson, fly_member, fly_values, rank_correlations
+from f16verify.verify.campaign_record import (ROBUSTNESS, WORST_CASE, add_campaign, members_needed,
+                                              nominal_values)
+from f16verify.verify.cases import case_from_dict
+from f16verify.verify.runner import run_case
+
+BASE = {
+    "id": "MC-REC", "title": "q1 + V1 under an inertia error", "kind": "simulation", "purpose": "test",
+    "requirements": ["REQ-SIM-01"],
+    "setup": {"loops": ["q1", "V1"], "duration": 2.0, "dt": 0.02,
+              "commands": {"q1": {"kind": "multistep", "times": [0.5], "values": [2.0], "unit": "deg/s"}}},
+    "checks": [{"requirement": "REQ-SIM-01", "name": "completes", "metric": "completed", "comparator": "==",
+                "threshold": True},
+               {"requirement": "REQ-SIM-01", "name": "never completes", "metric": "completed", "comparator": "==",
+                "threshold": False}],
+    "uncertainty": {"samples": 8, "pass_rate": 0.5, "seed": 3, "parameters": {
+        "plant.iyy": {"distribution": "uniform", "low": 0.7, "high": 1.3}}},
+}
+
+
+@pytest.mark.parametrize("target", [0.5, 0.8, 0.9, 0.95])
+def test_members_needed_is_where_an_all_pass_lower_bound_reaches_the_target(target):
+    n = members_needed(target)
+    assert clopper_pearson(n, n)[0] >= target > clopper_pearson(n - 1, n - 1)[0]
+
+
+def test_rank_correlation_follows_the_margin():
+    case = case_from_dict(copy.deepcopy(BASE))
+    members = [{"params": {"plant.iyy": x}, "checks": [{"margin": -2.0 * x}, {"margin": 0.0}]}
+               for x in (0.8, 1.1, 0.9, 1.2)]
+    assert rank_correlations(case, members, 0) == [("plant.iyy", pytest.approx(-1.0))]
+    assert rank_correlations(case, members, 1) == []  # a constant margin correlates with nothing
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """The case with a q-peak check whose threshold lies just above the nominal peak, and its record."""
+    probe = case_from_dict({**copy.deepcopy(BASE), "checks": [
+        {"requirement": "REQ-SIM-01", "name": "q peak", "metric": "max_abs", "params": {"signal": "q"}}]})
+    peak = float(fly_values(probe, nominal_values(probe))["checks"][0]["value"])
+    raw = copy.deepcopy(BASE)
+    raw["checks"].append({"requirement": "REQ-SIM-01", "name": "q peak", "metric": "max_abs",
+                          "params": {"signal": "q"}, "comparator": "<=", "threshold": peak * 1.0001})
+    raw["uncertainty"]["worst_case"] = {"maxiter": 4, "popsize": 5}
+    case = case_from_dict(raw)
+    out = tmp_path_factory.mktemp("rec")
+    record = run_case(case, out)
+    return case, add_campaign(record, case, out / "cases" / case.id), peak
+
+
+def test_campaign_checks_count_the_members_that_pass(recorded):
+    case, record, peak = recorded
+    camp = [c for c in record["checks"] if c["requirement"] == ROBUSTNESS]
+    assert [c["details"]["check"] for c in camp] == ["completes", "never completes", "q peak"]
+    by = {c["details"]["check"]: c for c in camp}
+    # members flown one by one: the campaign's pass counts are theirs
+    members = [fly_member(case, 3, k) for k in range(8)]
+    q_pass = sum(m["checks"][2]["verdict"] != FAIL for m in members)
+    assert 0 < q_pass < 8  # the threshold separates the members
+    assert by["q peak"]["details"]["passes"] == q_pass
+    assert by["q peak"]["value"] == pytest.approx(clopper_pearson(q_pass, 8)[0])
+    assert by["q peak"]["verdict"] == (PASS if clopper_pearson(q_pass, 8)[0] >= 0.5 else FAIL)
+    assert by["completes"]["verdict"] == PASS  # 8 of 8: lower bound 0.63 >= 0.5
+    assert by["never completes"]["verdict"] == INFO  # fails nominally: no claim
+    assert "fails nominally" in by["never completes"]["explanation"]
+    # the larger the plant inertia error in one direction, the smaller the margin: it is named
+    assert by["q peak"]["details"]["influence"][0]["parameter"] == "plant.iyy"
+    assert "plant.iyy" in by["q peak"]["explanation"]
+    assert f"f16verify run MC-REC --member {by['q peak']['details']['worst_member']} --seed 3" \
+        in by["q peak"]["explanation"]
+
+
+def test_one_parameter_at_its_bounds_explains_the_failures(recorded):
+    case, record, _ = recorded
+    table = next(t for t in record["tables"] if "alone at its bounds" in t["title"])
+    assert [r[:2] for r in table["rows"]] == [["plant.iyy", "0.7"], ["plant.iyy", "1.3"]]
+    failing = [r[1] for r in table["rows"] if "q peak" in r[2]]
+    assert len(failing) == 1  # one side of the inertia error raises the peak, the other lowers it
+    expl = next(c for c in record["checks"] if c["requirement"] == ROBUSTNESS
+                and c["details"]["check"] == "q peak")["explanation"]
+    assert f"plant.iyy = {failing[0]}" in expl
+
+
+def test_worst_case_check_is_the_margin_at_the_worst_vector(recorded):
+    case, record, _ = recorded
+    wc = [c for c in record["checks"] if c["requirement"] == WORST_CASE]
+    assert len(wc) == 1
+    search = record["campaign"]["worst_case"]
+    # flown again alone: the same margin over the nominally passing checks (completes, q peak)
+    again = fly_values(case, search["params"])
+    assert min(again["checks"][i]["margin"] for i in (0, 2)) == pytest.approx(wc[0]["value"])
+    assert wc[0]["verdict"] == (FAIL if wc[0]["value"] < 0 else PASS)
+    # the worst vector is the inertia bound that raises the q peak (or near it)
+    assert search["margin"] <= min(m["checks"][2]["margin"] for m in (fly_member(case, 3, k) for k in range(8)))
+
+
+def test_record_carries_the_campaign_and_the_verdict_over_all_checks(recorded):
+    case, record, _ = recorded
+    assert record["campaign"]["samples"] == 8 and record["campaign"]["seed"] == 3
+    assert ROBUSTNESS in record["requirements"] and WORST_CASE in record["requirements"]
+    verdicts = {c["verdict"] for c in record["checks"]}
+    assert record["verdict"] == (FAIL if FAIL in verdicts else PASS)
+    assert any(f["file"].endswith("campaign.svg") for f in record["figures"])
+    titles = [t["title"] for t in record["tables"]]
+    assert any(t.startswith("Campaign setup") for t in titles)
+    assert any(t.startswith("Worst-case search") for t in titles)
+    assert np.isfinite(record["wall_time_s"])
