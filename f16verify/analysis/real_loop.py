@@ -146,6 +146,14 @@ class RealLoop:
         return max(cands, key=lambda m: m.eigenvalue.real)
 
     @property
+    def least_stable_fast(self) -> Mode:
+        """The non-neutral mode with the largest real part among those that do not grow slowly (an
+        unstable mode doubling in :data:`SLOW_DOUBLING` or more, e.g. the height mode, set aside)."""
+        cands = [m for m in self.modes if m.kind != "neutral"
+                 and not (m.kind == "unstable" and m.time_to_double >= SLOW_DOUBLING)] or self.modes
+        return max(cands, key=lambda m: m.eigenvalue.real)
+
+    @property
     def least_damping(self) -> float:
         """Smallest damping ratio of the non-neutral modes (negative when a mode is unstable)."""
         return min((m.zeta for m in self.modes if m.kind != "neutral"), default=math.nan)

@@ -73,8 +73,10 @@ def parse_values(case: Case, text: str) -> dict[str, float]:
 def _margin(check) -> float:
     """How far a check's value is on the passing side of its threshold (negative: failing), relative.
 
-    A check without a distance (``==``, a boolean) has +1 when it holds and -1 when it fails, so
-    that the smallest margin over a member's checks is that of a graded check unless one fails."""
+    The distance to the threshold divided by the threshold (by the width of an ``in`` interval;
+    the distance itself where the threshold is 0, e.g. a largest real part).  A check without a
+    distance (``==``, a boolean) has +1 when it holds and -1 when it fails, so that the smallest
+    margin over a member's checks is that of a graded check unless one fails."""
     v, t, c = check.value, check.threshold, check.comparator
     if isinstance(v, bool) or isinstance(t, bool) or c == "==":
         return 1.0 if check.verdict != FAIL else -1.0
@@ -89,7 +91,7 @@ def _margin(check) -> float:
         d = min(v - lo, hi - v)
         return d / max(abs(hi - lo), 1e-300)
     d = (v - tf) if c in (">", ">=") else (tf - v)
-    return d / max(abs(tf), 1e-12)
+    return d / abs(tf) if tf != 0.0 else d  # a threshold of 0: the distance itself, in the check's unit
 
 
 def fly_member(case: Case, seed: int, k: int) -> dict[str, Any]:

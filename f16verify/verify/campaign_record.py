@@ -82,7 +82,7 @@ def robustness_checks(case: Case, nominal: list[dict], summary: dict, oat: list[
                 f"{hi:.3f}]); target {target:g}.")
         if c["passes"] < n:
             w = summary["worst"][[x["name"] for x in summary["worst"]].index(c["name"])]
-            text += (f" Worst member {w['k']} (relative margin {w['margin']:+.3g}; "
+            text += (f" Worst member {w['k']} (margin {w['margin']:+.3g}; "
                      f"{rerun_member(case.id, w['k'], seed)}): {_params_text(w['params'])}.")
             alone = _alone(oat, i)
             text += (f" Alone at a bound (the others nominal) {', '.join(alone)} fail{'s' if len(alone) == 1 else ''} it."
@@ -161,7 +161,9 @@ def campaign_tables(case: Case, nominal: list[dict], summary: dict, search: dict
                             "passing checks it fails",
                    "columns": ["parameter", "value", "nominally passing checks it fails", "runs that stopped"],
                    "rows": [[o["parameter"], f"{o['value']:g}",
-                             "; ".join(case.checks[i].name for i in sorted(passing)
+                             "; ".join(f"{case.checks[i].name} ({_value_text(o['record']['checks'][i]['value'])}"
+                                       f"{' ' + nominal[i]['unit'] if nominal[i]['unit'] else ''})"
+                                       for i in sorted(passing)
                                        if o["record"]["checks"][i]["verdict"] == FAIL) or "none",
                              _stops(o["record"]["reason"])] for o in oat]})
     failed = [m for m in summary["members"] if not m["passed"]]

@@ -412,7 +412,7 @@ def percentile_abs(ctx, run=None, signal="error", q=99.0, window=None, normalise
 
 
 # ---------------------------------------------------------------- the linearised real loop of a run
-REAL_LOOP_QUANTITIES = ("max_real", "least_damping", "stable", "unstable_modes", "eigenvalue_near",
+REAL_LOOP_QUANTITIES = ("max_real", "max_real_fast", "least_damping", "stable", "unstable_modes", "eigenvalue_near",
                         "disk_margin", "phase_margin", "gain_margin", "delay_margin", "feedthrough")
 
 
@@ -438,7 +438,8 @@ def _real_loop(ctx, run, margins: bool = True):
 def real_loop(ctx, run=None, quantity="max_real", near=None, channel="elevator"):
     """A number of the linearised real closed loop at the run's trim (analysis.real_loop, EXT-09).
 
-    ``quantity``: ``max_real`` largest real part of the non-neutral modes [1/s]; ``least_damping``;
+    ``quantity``: ``max_real`` largest real part of the non-neutral modes [1/s]; ``max_real_fast`` the
+    same without the slowly unstable modes (doubling in 55 s or more, e.g. the height mode); ``least_damping``;
     ``stable`` (bool); ``unstable_modes`` (count); ``eigenvalue_near`` the real part of the mode
     nearest to ``near`` = [re, im] [1/s]; ``disk_margin``, ``phase_margin`` [deg], ``gain_margin``
     [dB], ``delay_margin`` [s] at the actuator command ``channel``; ``feedthrough`` d eta_cmd / d
@@ -449,6 +450,8 @@ def real_loop(ctx, run=None, quantity="max_real", near=None, channel="elevator")
     rl = _real_loop(ctx, run, margins=quantity in ("disk_margin", "phase_margin", "gain_margin", "delay_margin"))
     if quantity == "max_real":
         return float(rl.least_stable.eigenvalue.real)
+    if quantity == "max_real_fast":
+        return float(rl.least_stable_fast.eigenvalue.real)
     if quantity == "least_damping":
         return float(rl.least_damping)
     if quantity == "stable":
