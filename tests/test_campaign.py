@@ -178,11 +178,15 @@ pass_rate = 0.2
 """
 
 
-def test_cli_campaign_and_member_replay(tmp_path):
+def test_cli_campaign_and_member_replay(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default report folder reports/campaign lands here
     path = tmp_path / "MC-CLI.toml"
     path.write_text(CASE_TOML)
-    r = runner.invoke(app, ["campaign", str(path), "--seed", "4", "--json"])
+    r = runner.invoke(app, ["campaign", str(path), "--seed", "4", "--json", "--out", str(tmp_path / "c")])
     assert r.exit_code == 0, r.output
+    rec = json.loads((tmp_path / "c" / "results.json").read_text())["cases"][0]
+    assert rec["campaign"]["seed"] == 4 and any(k["requirement"] == "EXT-11" for k in rec["checks"])
+    assert (tmp_path / "c" / "index.html").is_file() and (tmp_path / "c" / "junit.xml").is_file()
     d = json.loads(r.stdout)
     assert {"case", "seed", "samples", "checks", "members", "worst"} <= set(d) and d["samples"] == 3
     assert set(d["checks"][0]) >= {"requirement", "name", "pass_rate", "ci", "passed"}

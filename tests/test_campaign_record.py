@@ -69,6 +69,9 @@ def test_campaign_checks_count_the_members_that_pass(recorded):
     assert by["q peak"]["details"]["passes"] == q_pass
     assert by["q peak"]["value"] == pytest.approx(clopper_pearson(q_pass, 8)[0])
     assert by["q peak"]["verdict"] == (PASS if clopper_pearson(q_pass, 8)[0] >= 0.5 else FAIL)
+    # a member passes when the nominally passing checks hold: 'never completes' fails in every one
+    assert sum(m["passed"] for m in record["campaign"]["members"]) == q_pass
+    assert all("never completes" not in m["reason"] for m in record["campaign"]["members"])
     assert by["completes"]["verdict"] == PASS  # 8 of 8: lower bound 0.63 >= 0.5
     assert by["never completes"]["verdict"] == INFO  # fails nominally: no claim
     assert "fails nominally" in by["never completes"]["explanation"]

@@ -2,16 +2,19 @@
 
 Examples::
 
-    f16verify campaign S5-1-MC --samples 200 --seed 7            # pass rates with 95 % intervals
-    f16verify campaign S5-1-MC --samples 200 --seed 7 --json     # one JSON object
-    f16verify run S5-1-MC --member 13 --seed 7                   # fly member 13 alone, with its report
+    f16verify campaign S5-2 --samples 200 --seed 7            # pass rates with 95 % intervals, report
+    f16verify campaign S5-2 --samples 200 --seed 7 --json     # one JSON object (and the report)
+    f16verify campaign WC-Q1 --maxiter 20                     # with a longer worst-case search
+    f16verify run S5-2 --member 13 --seed 7                   # fly member 13 alone, with its report
 
-Exit codes: 0 every required pass rate's lower bound reaches the case's target, 1 one does not,
-2 a usage or input error (one line on stderr).
+Exit codes: 0 the pass rate of every check that passes nominally has a lower bound that reaches the
+case's target (and a worst-case search found no failing vector), 1 not, 2 a usage or input error
+(one line on stderr).
 """
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Optional
 
 import typer
@@ -34,7 +37,8 @@ def _print(result: dict) -> None:
         if c["pass_rate"] is None:
             continue
         lo, hi = c["ci"]
-        typer.echo(f"  {'PASS' if c['passed'] else 'FAIL'}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
+        verdict = ("PASS" if c["passed"] else "FAIL") if c.get("claim", True) else "-   "  # fails nominally
+        typer.echo(f"  {verdict}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
                    f"{100 * hi:5.1f}]  {c['requirement']}: {c['name']}  (worst: member {c['worst_member']})")
     failed = [m for m in result["members"] if not m["passed"]]
     typer.echo(f"  {len(failed)} of {result['samples']} members fail a check")
@@ -53,6 +57,7 @@ def _print(result: dict) -> None:
         for c in w["checks"]:
             typer.echo(f"    {c['verdict']:<5} margin {c['margin']:+.3g}  {c['requirement']}: {c['name']}")
         typer.echo(f"    fly it again: f16verify run {result['case']} --params {params}")
+    typer.echo("  ('-': the check fails nominally, no claim)")
     typer.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
 
 
@@ -79,39 +84,65 @@ def register(app: typer.Typer) -> None:
     def campaign(case: str = typer.Argument(..., help="case id or path to a case file with an [uncertainty] table"),
                  samples: Optional[int] = typer.Option(None, "--samples", min=1, max=100000,
                                                        help="members to fly (default: the case's uncertainty.samples)"),
-                 seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams"),
+                 seed: Optional[int] = typer.Option(None, "--seed", min=0,
+                                                    help="seed of the members' random streams (default: the case's "
+                                                         "uncertainty.seed, 0)"),
                  jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes (embedded, this machine)"),
                  scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                                          help="address of a Dask scheduler, e.g. tcp://host:8786"),
                  workers: Optional[int] = typer.Option(None, "--workers", min=1, max=256,
                                                        help="start a Dask LocalCluster of N processes"),
-                 worst_case: bool = typer.Option(False, "--worst-case",
-                                                 help="also search the bounds (differential evolution, seeded) for "
-                                                      "the vector with the smallest check margin"),
-                 maxiter: int = typer.Option(8, "--maxiter", min=1, max=1000, help="generations of the search"),
-                 popsize: int = typer.Option(5, "--popsize", min=2, max=100,
-                                             help="population of the search per parameter"),
+                 worst_case: Optional[bool] = typer.Option(None, "--worst-case/--no-worst-case",
+                                                           help="also search the bounds (differential evolution, "
+                                                                "seeded) for the vector with the smallest margin of "
+                                                                "the nominally passing checks (default: if the case "
+                                                                "has [uncertainty.worst_case])"),
+                 maxiter: Optional[int] = typer.Option(None, "--maxiter", min=1, max=1000,
+                                                       help="generations of the search (default: the case's, or 8)"),
+                 popsize: Optional[int] = typer.Option(None, "--popsize", min=2, max=100,
+                                                       help="population of the search per parameter (default: the "
+                                                            "case's, or 5)"),
+                 out: Path = typer.Option(Path("reports/campaign"), "--out",
+                                          help="report folder (the case page with its campaign section)"),
                  as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
-        """Fly the case's runs for N members drawn from its [uncertainty] table and give each check's
-        pass rate with its 95 % Clopper-Pearson interval and the worst members."""
-        from ..verify.campaign import run_campaign, worst_case_search
-        from ..verify.cases import load_case, resolve
+        """Fly the case nominally and then for N members drawn from its [uncertainty] table: each check's
+        pass rate with its 95 % Clopper-Pearson interval, the worst members, optionally a worst-case
+        search; the report (with the campaign section) goes to --out."""
+        import datetime as dt
+        import time
 
+        from ..report.writer import write_report
+        from ..verify.cases import load_case, resolve
+        from ..verify.suite import build_document, campaign_case
+        from ..verify.uncertainty import WorstCaseSpec
+
+        started = dt.datetime.now(dt.timezone.utc)
+        t0 = time.perf_counter()
         try:
-            c = load_case(resolve(case))
+            path = resolve(case)
+            c = load_case(path)
             if c.uncertainty is None:
                 fail(f"case {c.id} has no [uncertainty] table: nothing to vary")
             if scheduler is not None and workers is not None:
                 fail("--scheduler and --workers exclude each other")
-            result = _with_progress(lambda progress: run_campaign(c, samples, seed, jobs, progress,
-                                                                  scheduler=scheduler, workers=workers),
-                                    samples or c.uncertainty.samples)
-            if worst_case:
-                result["worst_case"] = worst_case_search(c, seed, maxiter, popsize, jobs)
+            own = c.uncertainty.worst_case
+            search = worst_case if worst_case is not None else (own is not None or None)
+            if search and (maxiter or popsize or own is None):
+                base = own or WorstCaseSpec()
+                search = WorstCaseSpec(maxiter or base.maxiter, popsize or base.popsize)
+            record = _with_progress(
+                lambda progress: campaign_case(path, out, samples=samples, seed=seed, jobs=jobs, progress=progress,
+                                               scheduler=scheduler, workers=workers, worst_case=search or False),
+                samples or c.uncertainty.samples)
+            written = write_report(build_document([record], started, time.perf_counter() - t0), out)
         except F16VerifyError as exc:
             fail(str(exc))
+        result = record.get("campaign", {})
+        if "skipped" in result:
+            fail(f"case {c.id}: {result['skipped']}: {record['reason']}")
         if as_json:
             typer.echo(json.dumps(to_json_value(result), allow_nan=False))
         else:
             _print(result)
+            typer.echo(f"  report: {written['html']}")
         raise typer.Exit(0 if result["passed"] else 1)

@@ -267,9 +267,24 @@ def rank_correlations(case: Case, members: list[dict], i: int) -> list[tuple[str
     return sorted(out, key=lambda t: (-abs(t[1]), t[0]))
 
 
+def _member_view(case: Case, m: dict, claims: list[int] | None) -> dict[str, Any]:
+    """A member as the summary lists it; with ``claims`` (indices of the checks that pass nominally)
+    it passes when none of those fails, and its reason names only those."""
+    out = {"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
+    if claims is not None:
+        failed = [case.checks[i].name for i in claims if m["checks"][i]["verdict"] == FAIL]
+        stops = [p for p in m["reason"].split("; ") if p and not p.startswith("failed: ")]
+        out["passed"] = not failed
+        out["reason"] = "; ".join(stops + ([f"failed: {', '.join(failed)}"] if failed else []))
+    return out
+
+
 def summarise(case: Case, members: list[dict], seed: int, samples_planned: int,
-              interrupted: bool = False) -> dict[str, Any]:
-    """The campaign summary of flown members (the document :func:`run_campaign` returns)."""
+              interrupted: bool = False, claims: list[int] | None = None) -> dict[str, Any]:
+    """The campaign summary of flown members (the document :func:`run_campaign` returns).
+
+    ``claims``: the indices of the checks that make the campaign's claim (those that pass
+    nominally); a member then passes when none of them fails.  Default: every check."""
     spec = case.uncertainty
     n = len(members)
     checks, worst = [], []
@@ -288,14 +303,13 @@ def summarise(case: Case, members: list[dict], seed: int, samples_planned: int,
                        "influence": influence})
         worst.append({"requirement": spec_c.requirement, "name": spec_c.name, "k": w["k"], "params": w["params"],
                       "value": w["checks"][i]["value"], "margin": w["checks"][i]["margin"]})
-    judged = [c for c in checks if c["passed"] is not None]
     return {"case": case.id, "seed": seed, "samples": n, "samples_planned": samples_planned,
             "interrupted": interrupted, "pass_rate_target": spec.pass_rate,
             "confidence": CONFIDENCE, "parameters": [p.describe() for p in spec.parameters],
             "checks": checks,
-            "members": [{"k": m["k"], "params": m["params"], "passed": m["passed"], "reason": m["reason"]}
-                        for m in members],
-            "worst": worst, "passed": all(c["passed"] for c in judged)}
+            "members": [_member_view(case, m, claims) for m in members],
+            "worst": worst, "passed": all(c["passed"] for i, c in enumerate(checks) if c["passed"] is not None
+                                          and (claims is None or i in claims))}
 
 
 def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: int = 1,

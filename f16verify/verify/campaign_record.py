@@ -22,6 +22,7 @@ from .aggregate import case_verdict, status_fails
 from .campaign import CONFIDENCE, fly_many, fly_members, summarise, worst_case_search
 from .cases import Case
 from .checks import Check, judge
+from .uncertainty import WorstCaseSpec
 
 ROBUSTNESS, WORST_CASE = "EXT-11", "EXT-12"
 WORST_LISTED = 8  # failing members listed in the report table
@@ -132,7 +133,9 @@ def campaign_tables(case: Case, nominal: list[dict], summary: dict, search: dict
 
     spec = case.uncertainty
     setup_rows = [["members", f"{summary['samples']} (seed {summary['seed']}; member k draws from "
-                              f"SeedSequence({summary['seed']}, spawn_key=(k,)))"],
+                              f"SeedSequence({summary['seed']}, spawn_key=(k,)))"
+                              + (f"; interrupted: {summary['samples']} of {summary['samples_planned']} finished"
+                                 if summary.get("interrupted") else "")],
                   ["target pass rate", f"{summary['pass_rate_target']:g} for the lower bound of the "
                                        f"{CONFIDENCE:.0%} Clopper-Pearson interval"],
                   *[["parameter", d] for d in summary["parameters"]],
@@ -193,32 +196,42 @@ def _value_text(v: Any) -> str:
     return "-" if v is None else str(v)
 
 
-def add_campaign(record: dict, case: Case, case_dir: Path) -> dict:
-    """Fly the case's campaign (its ``samples`` and ``seed``) and add it to the nominal ``record``.
+def add_campaign(record: dict, case: Case, case_dir: Path, *, samples: int | None = None, seed: int | None = None,
+                 jobs: int = 1, progress=None, scheduler: str | None = None, workers: int | None = None,
+                 worst_case: WorstCaseSpec | None | bool = True) -> dict:
+    """Fly the case's campaign and add it to the nominal ``record``.
 
-    Adds ``record["campaign"]`` (the summary of :func:`.campaign.summarise`, with the worst-case
-    search under ``worst_case``), the EXT-11 (and EXT-12) checks, the campaign tables and the
-    figure; the case verdict is taken again over all checks.  A case whose nominal run did not
-    complete gets no campaign (its record says why).
+    ``samples`` and ``seed`` default to the case's own (``uncertainty.samples``, ``.seed``: what
+    run-all flies); ``jobs``/``scheduler``/``workers`` and ``progress`` as in
+    :func:`.campaign.fly_members`.  ``worst_case``: True for the case's ``[uncertainty.worst_case]``
+    (none without it), False for none, or the search's size.  Adds ``record["campaign"]`` (the
+    summary of :func:`.campaign.summarise`, with the worst-case search under ``worst_case``), the
+    EXT-11 (and EXT-12) checks, the campaign tables and the figure; the case verdict is taken again
+    over all checks.  A case whose nominal run did not complete gets no campaign (its record says
+    why).  An interrupted campaign (Ctrl-C) keeps the members that finished and says so.
     """
     t0 = time.perf_counter()
     spec = case.uncertainty
-    n_case = len(case.checks)
-    nominal = record["checks"][:n_case]
+    n = int(samples or spec.samples)
+    seed = spec.seed if seed is None else int(seed)
+    search_spec = spec.worst_case if worst_case is True else (worst_case or None)
+    nominal = record["checks"][:len(case.checks)]
     if record["status"] == "error":
         record["campaign"] = {"skipped": "the nominal case could not run"}
         return record
-    members, _ = fly_members(case, spec.samples, spec.seed)
-    summary = summarise(case, members, spec.seed, spec.samples)
+    passing = [i for i, c in enumerate(nominal) if c["verdict"] != FAIL and c["comparator"] != "info"]
+    members, interrupted = fly_members(case, n, seed, jobs, progress, scheduler, workers)
+    summary = summarise(case, members, seed, n, interrupted, claims=passing)
     search = None
     oat = one_at_a_time(case)
     checks = robustness_checks(case, nominal, summary, oat)
-    passing = [i for i, c in enumerate(nominal) if c["verdict"] != FAIL and c["comparator"] != "info"]
-    if spec.worst_case is not None and passing:
-        search = worst_case_search(case, spec.seed, spec.worst_case.maxiter, spec.worst_case.popsize,
-                                   only=passing)
+    if search_spec is not None and passing and not interrupted:
+        search = worst_case_search(case, seed, search_spec.maxiter, search_spec.popsize, jobs=jobs, only=passing)
         checks.append(worst_case_check(case, search))
         summary["worst_case"] = search
+    for i, c in enumerate(summary["checks"]):  # the claims: checks with a criterion that pass nominally
+        c["claim"] = c["pass_rate"] is not None and i in passing
+    summary["passed"] = summary["passed"] and (search is None or search["passed"])
     record["campaign"] = summary
     record["checks"] = record["checks"] + [c.to_dict() for c in checks]
     for req in (ROBUSTNESS, WORST_CASE if search is not None else None):

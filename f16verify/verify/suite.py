@@ -59,6 +59,19 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
         return error_record(Path(path), message), message
 
 
+def campaign_case(path: str | Path, out_dir: Path, **campaign) -> dict:
+    """The record of one case with its campaign: the nominal runs, then the members (``campaign``:
+    the keywords of :func:`.campaign_record.add_campaign`, e.g. ``samples``, ``seed``, ``jobs``)."""
+    from .campaign_record import add_campaign
+
+    case = load_case(path)
+    if case.uncertainty is None:
+        raise CaseError(f"{path}: case {case.id} has no [uncertainty] table: nothing to vary")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    record = run_case(case, out_dir)
+    return add_campaign(record, case, out_dir / "cases" / case.id, **campaign)
+
+
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
               progress: Callable[[dict, int, int], None] | None = None,
               member: tuple | None = None) -> tuple[list[dict], list[str]]:
