@@ -39,6 +39,9 @@ def test_rank_correlation_follows_the_margin():
                for x in (0.8, 1.1, 0.9, 1.2)]
     assert rank_correlations(case, members, 0) == [("plant.iyy", pytest.approx(-1.0))]
     assert rank_correlations(case, members, 1) == []  # a constant margin correlates with nothing
+    # an error of either sign hurts: the distance from the nominal value is named
+    vee = [{"params": {"plant.iyy": x}, "checks": [{"margin": -abs(x - 1.0)}]} for x in (0.7, 1.3, 0.9, 1.05, 0.8)]
+    assert rank_correlations(case, vee, 0) == [("|plant.iyy - 1|", pytest.approx(-1.0))]
 
 
 @pytest.fixture(scope="module")

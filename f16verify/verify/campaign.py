@@ -249,21 +249,27 @@ def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress
 def rank_correlations(case: Case, members: list[dict], i: int) -> list[tuple[str, float]]:
     """Spearman rank correlation of check ``i``'s margin with every parameter over the members,
     strongest first (a constant parameter or margin has none).  A negative value: the margin
-    shrinks as the parameter grows."""
+    shrinks as the parameter grows.  Where the margin follows the parameter's distance from its
+    nominal value more closely than the value itself (an error of either sign hurts), that
+    correlation is given instead, named ``|name - nominal|``."""
     from scipy.stats import rankdata
 
     margins = np.array([m["checks"][i]["margin"] for m in members], dtype=float)
     if margins.size < 3 or np.all(margins == margins[0]):
         return []
     rm = rankdata(margins)  # -inf (a member not flown) ranks lowest
+
+    def rho(x):
+        return float(np.corrcoef(rankdata(x), rm)[0, 1]) if not np.all(x == x[0]) else math.nan
+
     out = []
     for p in case.uncertainty.parameters:
         x = np.array([m["params"][p.name] for m in members], dtype=float)
-        if np.all(x == x[0]):
-            continue
-        rho = float(np.corrcoef(rankdata(x), rm)[0, 1])
-        if math.isfinite(rho):
-            out.append((p.name, rho))
+        r, r_dist = rho(x), rho(np.abs(x - p.nominal))
+        if math.isfinite(r_dist) and (not math.isfinite(r) or abs(r_dist) > abs(r) + 0.1):
+            out.append((f"|{p.name} - {p.nominal:g}|", r_dist))
+        elif math.isfinite(r):
+            out.append((p.name, r))
     return sorted(out, key=lambda t: (-abs(t[1]), t[0]))
 
 

@@ -40,7 +40,8 @@ def campaign_figure(case, members: list[dict], summary: dict, nominal: list[dict
             ax.set_visible(False)
         for ax, i in zip(axes.flat, shown):
             c = summary["checks"][i]
-            pname, rho = c["influence"][0]["parameter"], c["influence"][0]["rho"]
+            label, rho = c["influence"][0]["parameter"], c["influence"][0]["rho"]
+            pname = label.strip("|").rsplit(" - ", 1)[0]  # '|name - nominal|': drawn over the value itself
             x = np.array([m["params"][pname] for m in members])
             values = [m["checks"][i]["value"] for m in members]
             use_value = _numeric(values)
@@ -62,7 +63,7 @@ def campaign_figure(case, members: list[dict], summary: dict, nominal: list[dict
             ax.set_xlabel(pname)
             ax.set_ylabel((f"value [{unit}]" if unit else "value") if use_value else "relative margin")
             ax.set_title("\n".join(textwrap.wrap(f"{c['requirement']}: {c['name']}", 48)[:2])
-                         + f"\npass {c['passes']}/{summary['samples']}, Spearman {rho:+.2f}", fontsize=7)
+                         + f"\npass {c['passes']}/{summary['samples']}, Spearman {rho:+.2f} with {label}", fontsize=7)
         handles, labels = axes.flat[0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="upper right", ncol=2, frameon=False)  # above the panels, never on data
         fig.suptitle(f"{case.id}: campaign of {summary['samples']} members (seed {summary['seed']})", x=0.02,

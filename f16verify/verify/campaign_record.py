@@ -52,7 +52,7 @@ def _params_text(params: dict[str, float]) -> str:
 
 def nominal_values(case: Case) -> dict[str, float]:
     """Every parameter at its nominal value: factor 1, offset 0."""
-    return {p.name: 1.0 if p.kind == "factor" else 0.0 for p in case.uncertainty.parameters}
+    return {p.name: p.nominal for p in case.uncertainty.parameters}
 
 
 def one_at_a_time(case: Case) -> list[dict]:

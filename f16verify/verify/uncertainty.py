@@ -90,6 +90,11 @@ class Parameter:
         a, b = norm.cdf((lo - mean) / std), norm.cdf((hi - mean) / std)
         return float(min(max(norm.ppf(a + u * (b - a), loc=mean, scale=std), lo), hi))
 
+    @property
+    def nominal(self) -> float:
+        """The value that leaves the model as it is: 1 for a factor, 0 for an offset."""
+        return 1.0 if self.kind == "factor" else 0.0
+
     def bounds(self) -> tuple[float, float]:
         """The range a worst-case search explores: [low, high], or mean +- 3 std of a normal."""
         if self.distribution == "normal":
