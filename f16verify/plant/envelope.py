@@ -13,6 +13,14 @@ ALPHA_DEG = (-20.0, 90.0)
 ELEVATOR_DEG = (-25.0, 25.0)
 MACH = (0.1, 0.6)
 ALTITUDE_M = (0.0, 20000.0)
+# How far below sea level a *simulated* flight may sink before it has left the envelope [m].  A
+# flight trimmed at 0 m sinks by round-off (1.2e-10 m, q1 at 120 m/s) or by a small model
+# mismatch (0.1-0.6 mm in 60 s, a smooth-surface plant under the multilinear on-board model):
+# with a bound of exactly 0 m these runs stopped.  The model is evaluated at 0 m there (the ISA
+# and the engine table start at 0 m, and the altitude enters nothing else), so the run goes on.
+# A real descent passes -1 m within seconds (150 m/s at a flight-path angle of 0.4 deg sinks
+# 1 m/s; the gamma3/nz2 loops, which diverge, pass it near 1 s) and still stops the run.  Trims and linearisations keep the strict bound (one-sided differences at 0 m).
+SEA_LEVEL_TOLERANCE_M = 1.0
 THROTTLE = (0.0, 1.0)
 
 OK, ALPHA, ELEVATOR, MACH_NO, ALTITUDE, NOT_FINITE, THROTTLE_POS = 0, 1, 2, 3, 4, 5, 6

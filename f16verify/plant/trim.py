@@ -158,8 +158,36 @@ class Mode:
     zeta: float
 
 
+def _difference(f, d: np.ndarray, k: int) -> np.ndarray:
+    """Difference quotient of ``f`` along ``d`` (its only non-zero entry ``d[k]``): central where
+    both sides lie inside the envelope, else one-sided on the side that stays in (sea level: the
+    altitude step below 0 m leaves the model's data).
+
+    Raises
+    ------
+    EnvelopeError
+        Neither side lies inside the envelope.
+    """
+    try:
+        plus = f(d)
+    except EnvelopeError:
+        plus = None
+    try:
+        minus = f(-d)
+    except EnvelopeError:
+        if plus is None:
+            raise
+        return (plus - f(0.0 * d)) / d[k]
+    if plus is None:
+        return (f(0.0 * d) - minus) / d[k]
+    return (plus - minus) / (2 * d[k])
+
+
 def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6):
     """Numerical Jacobians (central differences) of the open-loop plant at a trim point.
+
+    A perturbation that leaves the envelope (the altitude step below 0 m of a sea-level trim)
+    is replaced by the one-sided difference on the side that stays in.
 
     Parameters
     ----------
@@ -191,11 +219,11 @@ def linearise(aircraft: F16, point: TrimPoint, step: float = 1e-6):
     for k in range(N_STATE):
         d = np.zeros(N_STATE)
         d[k] = step * max(1.0, abs(x0[k])) if k != 4 else 1.0
-        a[:, k] = (aircraft.derivatives(x0 + d, u0) - aircraft.derivatives(x0 - d, u0)) / (2 * d[k])
+        a[:, k] = _difference(lambda dv: aircraft.derivatives(x0 + dv, u0), d, k)
     for k in range(2):
         d = np.zeros(2)
         d[k] = step
-        b[:, k] = (aircraft.derivatives(x0, u0 + d) - aircraft.derivatives(x0, u0 - d)) / (2 * step)
+        b[:, k] = _difference(lambda dv: aircraft.derivatives(x0, u0 + dv), d, k)
     return control.ss(a, b, np.eye(N_STATE), np.zeros((N_STATE, 2)),
                       states=list(STATE_NAMES), inputs=list(INPUT_NAMES), outputs=list(STATE_NAMES))
 

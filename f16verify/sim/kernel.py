@@ -160,13 +160,28 @@ def _log_row(row, t, xs, qv_pl, eta_cmd, dth_cmd, m, ok):
 
 
 @njit
+def flown_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
+    """:func:`closed_loop_derivative` as the integrator evaluates it: a plant altitude less than
+    :data:`~f16verify.plant.envelope.SEA_LEVEL_TOLERANCE_M` below sea level is evaluated at 0 m
+    (the state itself keeps its value, so a real descent still leaves the envelope)."""
+    h = xs[AC.IH]
+    if -E.SEA_LEVEL_TOLERANCE_M <= h < 0.0:
+        xs[AC.IH] = 0.0
+        res = closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx)
+        xs[AC.IH] = h
+        return res
+    return closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx)
+
+
+@njit
 def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
     """Integrate ``n_steps`` RK4 steps of the closed loop ``m`` from ``x0``.
 
     ``cmds[k, stage, slot]`` holds the external commands at t_k, t_k + dt/2 and t_k + dt;
     ``log`` (:data:`LOG_DTYPE`, n_steps + 1 rows) and ``slot_log`` (``SLOT_LOG_DTYPE``, shape
     (n_steps + 1, N_SLOTS)) receive the samples.  Returns a :class:`RunStatus`; the run stops
-    at the first envelope violation or non-finite value.
+    at the first envelope violation or non-finite value (the altitude with the sea-level
+    tolerance of :func:`flown_derivative`).
     """
     nx = x0.shape[0]
     xs = x0.copy()
@@ -179,7 +194,7 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
     flags = 0
     for k in range(n_steps + 1):
         t = k * dt
-        st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(xs, cmds[k, 0], m, eta_prev, qv[0], qv[1], y,
+        st, bad, eta_cmd, dth_cmd, ok = flown_derivative(xs, cmds[k, 0], m, eta_prev, qv[0], qv[1], y,
                                                                slot_log[k], kk[0])
         if st != E.OK:
             return RunStatus(k - 1, st, bad, t, flags)
@@ -191,7 +206,7 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
         eta_prev = eta_cmd
         for stage in range(3):  # stages 2-4; commands at t_k + dt/2 (twice) and t_k + dt
             stage_state(xs, kk[stage], STAGE_C[stage], dt, tmp)
-            st, bad, eta_prev, _, _ = closed_loop_derivative(tmp, cmds[k, 1 if stage < 2 else 2], m, eta_prev, qv[0],
+            st, bad, eta_prev, _, _ = flown_derivative(tmp, cmds[k, 1 if stage < 2 else 2], m, eta_prev, qv[0],
                                                              qv[1], y, scratch_log, kk[stage + 1])
             if st != E.OK:
                 return RunStatus(k, st, bad, t + dt, flags)
