@@ -87,7 +87,8 @@ def test_text_output_and_plot(app, tmp_path):
     svg = tmp_path / "fig33.svg"
     code, out, _ = run(app, "--loop", "q1", "--plot", str(svg))
     assert code == 0
-    assert "Table 3" in out and "duplicates the computed pole" in out and "INSIDE" in out
+    words = " ".join(out.split())  # the lines wrap to the terminal width
+    assert "Table 3" in words and "duplicates the computed pole" in words and "INSIDE" in words
     assert svg.read_text().lstrip().startswith("<?xml") and "<svg" in svg.read_text()
 
 

@@ -80,5 +80,5 @@ def test_environment_stamp_has_schema_fields():
     rev = stamp["tool"]["git_revision"]
     assert rev is None or re.fullmatch(r"[0-9a-f]{4,40}(-dirty)?", rev)
     env = stamp["environment"]
-    assert set(env) == {"python", "numpy", "scipy", "control", "numba", "platform", "data_sha256"}
+    assert set(env) == {"python", "numpy", "scipy", "control", "numba", "platform", "data_sha256", "command_line"}
     assert re.fullmatch(r"[0-9a-f]{64}", env["data_sha256"])

@@ -17,8 +17,8 @@ from typing import Optional
 import typer
 
 from ..errors import F16VerifyError
-from . import campaign, envelope, stability
-from .exits import fail
+from . import campaign, envelope, stability, summary
+from .exits import check_output_folder, fail
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Verify NDI control of the F-16 pitch dynamics (Leitão 2008) and write the evidence as a report.")
@@ -30,9 +30,10 @@ def _root() -> None:
 
 
 @app.command()
-def trim(speed: Optional[float] = typer.Option(None, help="true airspeed in m/s (default 150, the thesis' A-08)"),
-         altitude: Optional[float] = typer.Option(None, help="altitude in m (default 5000, the thesis' A-08)"),
-         gamma: float = typer.Option(0.0, help="flight-path angle in deg"),
+def trim(speed: Optional[float] = typer.Option(None, help="true airspeed in m/s, Mach 0.1-0.6 (default 150, the "
+                                                        "thesis' A-08)"),
+         altitude: Optional[float] = typer.Option(None, help="altitude in m, 0-20000 (default 5000, the thesis' A-08)"),
+         gamma: float = typer.Option(0.0, help="flight-path angle in deg (-90 < gamma < 90)"),
          variant: str = typer.Option("sonneveldt", help="aerodynamic data variant: sonneveldt | russell"),
          as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
     """Trim the aircraft in wings-level flight and print the trim point and its modes."""
@@ -42,6 +43,13 @@ def trim(speed: Optional[float] = typer.Option(None, help="true airspeed in m/s 
 
     speed = A08.speed if speed is None else speed
     altitude = A08.altitude if altitude is None else altitude
+    for name, value in (("--speed", speed), ("--altitude", altitude), ("--gamma", gamma)):
+        if not math.isfinite(value):
+            fail(f"{name} {value}: not a finite number")
+    if speed <= 0.0:
+        fail(f"--speed {speed:g}: the true airspeed must be > 0 m/s")
+    if abs(gamma) >= 90.0:
+        fail(f"--gamma {gamma:g}: the flight-path angle of a trim lies between -90 and 90 deg")
     try:
         aircraft = F16(variant=variant)
         tp = trim_fn(aircraft, speed, altitude, math.radians(gamma))
@@ -69,7 +77,7 @@ def trim(speed: Optional[float] = typer.Option(None, help="true airspeed in m/s 
 
 def _quiet() -> bool:
     """Plain line output in CI or when stdout is not a terminal (notes/libraries.md)."""
-    return bool(os.environ.get("CI")) or not sys.stdout.isatty()
+    return summary.plain_output()
 
 
 def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None:
@@ -80,38 +88,47 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
     from ..report.writer import write_report
     from ..verify.suite import build_document, run_cases
 
+    check_output_folder(out)  # before any case runs
     started = dt.datetime.now(dt.timezone.utc)
     t0 = time.perf_counter()
+    doc = written = None
     if _quiet():
         def progress(rec, done, total):
-            typer.echo(f"[{done}/{total}] {rec['id']:<14} {rec['verdict']:<9} {rec.get('wall_time_s', 0):6.2f} s"
-                       + (f"  ({rec['reason']})" if rec.get("reason") else ""))
+            typer.echo(summary.verdict_line(rec, done, total))
         records, errors = run_cases(paths, out, jobs, progress, member)
+        if len(errors) < len(paths):
+            doc = build_document(records, started, time.perf_counter() - t0)
+            phases = summary.Phases(echo=typer.echo)
+            written = write_report(doc, out, pdf=pdf, phase=phases)
+            phases.finish()
     else:
+        from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=Console(highlight=False)) as bar:
             task = bar.add_task("running cases", total=len(paths))
 
             def progress(rec, done, total):
-                bar.update(task, completed=done, description=f"{rec['id']} {rec['verdict']}")
+                bar.console.print(summary.verdict_line(rec, done, total), markup=False)  # stays above the bar
+                bar.update(task, completed=done)
             records, errors = run_cases(paths, out, jobs, progress, member)
-    if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
+            if len(errors) < len(paths):
+                doc = build_document(records, started, time.perf_counter() - t0)
+                phases = summary.Phases(bar)
+                written = write_report(doc, out, pdf=pdf, phase=phases)
+                phases.finish()
+    if doc is None:  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)
         raise typer.Exit(2)
-    doc = build_document(records, started, time.perf_counter() - t0)
-    written = write_report(doc, out, pdf=pdf)
-    s = doc["summary"]
-    typer.echo(f"{s['cases']} cases, {s['checks']} checks: {s['PASS']} PASS, {s['FAIL']} FAIL, "
-               f"{s['DEVIATION']} DEVIATION, {s['INFO']} INFO -> {s['verdict']}")
-    for name, path in written.items():
-        typer.echo(f"  {name}: {path}")
+    for line in summary.summary_lines(doc, written, errors):
+        typer.echo(line)
     for line in errors:
         typer.echo(f"error: {line}", err=True)
     if errors:
         raise typer.Exit(2)
-    raise typer.Exit(0 if s["verdict"] == "PASS" else 1)
+    raise typer.Exit(0 if doc["summary"]["verdict"] == "PASS" else 1)
 
 
 @app.command("list")
@@ -132,13 +149,16 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
         out: Path = typer.Option(Path("reports/run"), help="output folder (not run-all's, so that one case "
                                                            "does not replace the full report)"),
         pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
-        jobs: int = typer.Option(1, min=1, help="parallel worker processes"),
+        jobs: int = typer.Option(1, min=1, help="parallel worker processes (a count)"),
         member: Optional[int] = typer.Option(None, "--member", min=0,
-                                             help="fly campaign member K of the case's [uncertainty] instead"),
+                                             help="fly campaign member K (0, 1, ...) of the case's uncertainty "
+                                                  "table instead"),
         seed: int = typer.Option(0, "--seed", min=0, help="the campaign's seed (with --member)"),
-        params: Optional[str] = typer.Option(None, "--params", help="fly the case with these [uncertainty] values, "
-                                                                    "NAME=VALUE,... (e.g. a reported worst case)")) -> None:
+        params: Optional[str] = typer.Option(None, "--params", help="fly the case with these uncertainty values, "
+                                                                    "NAME=VALUE,... in each parameter's unit (e.g. "
+                                                                    "a reported worst case)")) -> None:
     """Run the given cases (or one campaign member of each) and write their report."""
+    check_output_folder(out)
     from ..verify.cases import load_case, resolve
 
     if member is not None and params is not None:
@@ -163,12 +183,13 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
 @app.command("run-all")
 def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder"),
             pdf: bool = typer.Option(True, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
-            jobs: int = typer.Option(0, min=0, help="parallel worker processes (0: up to 2)"),
+            jobs: int = typer.Option(0, min=0, help="parallel worker processes (a count; 0: up to 2)"),
             folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
     """Run every verification case and write the HTML/PDF/JUnit/JSON report."""
     from ..verify.cases import discover
     from ..verify.suite import default_jobs
 
+    check_output_folder(out)
     paths = discover(folder)
     if not paths:
         fail(f"no case files (*.toml) in {folder or 'the shipped cases/ folder'}")
@@ -176,20 +197,29 @@ def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder
 
 
 @app.command()
-def report(results_json: Path = typer.Argument(..., help="results.json of an earlier run"),
+def report(results_json: Path = typer.Argument(..., help="results.json of an earlier run, or its folder"),
            out: Optional[Path] = typer.Option(None, help="output folder (default: next to results.json)"),
-           pdf: bool = typer.Option(False, "--pdf/--no-pdf")) -> None:
+           pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)")
+           ) -> None:
     """Re-render the report from results.json without re-running anything."""
-    from ..report.writer import rerender
+    from ..report.writer import RESULTS, rerender
 
-    if not results_json.is_file():
-        fail(f"{results_json}: no such file")
+    if results_json.is_dir():
+        if not (results_json / RESULTS).is_file():
+            fail(f"{results_json}: a folder without {RESULTS}")
+        results_json = results_json / RESULTS
+    elif not results_json.is_file():
+        fail(f"{results_json}: no such file or folder")
+    check_output_folder(out if out is not None else results_json.parent)
     try:
         written = rerender(results_json, out, pdf=pdf)
     except (ValueError, KeyError, F16VerifyError) as exc:
         fail(f"{results_json}: not a results document: {exc}")
-    for name, path in written.items():
-        typer.echo(f"  {name}: {path}")
+    typer.echo(f"report: {Path(written['html']).resolve()}")
+    if "pdf_message" in written:
+        typer.echo(("PDF: " if "pdf" in written else "no PDF: ") + str(written["pdf_message"]))
+    if written.get("missing"):
+        typer.echo(f"files the report refers to but that are missing: {written['missing']}")
 
 
 stability.register(app)
@@ -208,6 +238,8 @@ def main() -> None:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
     except Exception as exc:
+        if type(exc).__name__ == "NoArgsIsHelpError":  # `f16verify` alone: the help was printed
+            sys.exit(0)
         # click's usage errors (unknown option or command, bad value); recognised by their
         # interface because typer >= 0.16 vendors click under another module name
         if callable(getattr(exc, "format_message", None)) and getattr(exc, "exit_code", None) == 2:

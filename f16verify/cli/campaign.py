@@ -76,23 +76,24 @@ def register(app: typer.Typer) -> None:
     """Add ``campaign`` to ``app``."""
 
     @app.command("campaign")
-    def campaign(case: str = typer.Argument(..., help="case id or path to a case file with an [uncertainty] table"),
+    def campaign(case: str = typer.Argument(..., help="case id or path to a case file with an uncertainty table"),
                  samples: Optional[int] = typer.Option(None, "--samples", min=1, max=100000,
-                                                       help="members to fly (default: the case's uncertainty.samples)"),
-                 seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams"),
-                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes (embedded, this machine)"),
+                                                       help="members to fly, a count 1-100000 (default: the case's "
+                                                            "uncertainty.samples)"),
+                 seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams (an integer >= 0)"),
+                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes on this machine (a count)"),
                  scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                                          help="address of a Dask scheduler, e.g. tcp://host:8786"),
                  workers: Optional[int] = typer.Option(None, "--workers", min=1, max=256,
-                                                       help="start a Dask LocalCluster of N processes"),
+                                                       help="start a Dask LocalCluster of N processes (1-256)"),
                  worst_case: bool = typer.Option(False, "--worst-case",
                                                  help="also search the bounds (differential evolution, seeded) for "
                                                       "the vector with the smallest check margin"),
-                 maxiter: int = typer.Option(8, "--maxiter", min=1, max=1000, help="generations of the search"),
+                 maxiter: int = typer.Option(8, "--maxiter", min=1, max=1000, help="generations of the search (a count 1-1000)"),
                  popsize: int = typer.Option(5, "--popsize", min=2, max=100,
-                                             help="population of the search per parameter"),
+                                             help="population of the search per parameter (a count 2-100)"),
                  as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
-        """Fly the case's runs for N members drawn from its [uncertainty] table and give each check's
+        """Fly the case's runs for N members drawn from its uncertainty table and give each check's
         pass rate with its 95 % Clopper-Pearson interval and the worst members."""
         from ..verify.campaign import run_campaign, worst_case_search
         from ..verify.cases import load_case, resolve

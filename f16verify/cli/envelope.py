@@ -21,7 +21,7 @@ import typer
 
 from ..errors import F16VerifyError
 from ..schema import to_json_value
-from .exits import fail
+from .exits import check_output_file, fail
 
 RANGE_SYNTAX = "START:STOP:COUNT, A,B,C or one value"
 
@@ -106,10 +106,10 @@ def register(app: typer.Typer) -> None:
 
     @app.command("envelope")
     def envelope(
-        loop: str = typer.Option(..., "--loop", help="the elevator loop (its cascade is added), e.g. nz1"),
+        loop: str = typer.Option(..., "--loop", help="the elevator loop (its cascade is added; any case), e.g. nz1"),
         speed: str = typer.Option("100:200:11", "--speed", help=f"true airspeed in m/s: {RANGE_SYNTAX}"),
         altitude: str = typer.Option("0:12000:7", "--altitude", help=f"altitude in m: {RANGE_SYNTAX}"),
-        gamma: float = typer.Option(0.0, "--gamma", help="flight-path angle of the trim in deg"),
+        gamma: float = typer.Option(0.0, "--gamma", help="flight-path angle of the trim in deg (-90 < gamma < 90)"),
         velocity: bool = typer.Option(True, "--velocity/--no-velocity", help="fly V1 on the throttle as in chapter 5"),
         derivative_mode: str = typer.Option("gradient", "--derivative-mode",
                                             help="on-board partials: gradient | exact | smooth"),
@@ -125,24 +125,25 @@ def register(app: typer.Typer) -> None:
                                              help="nz1 law with the printed K_alpha - T cos(alpha)"),
         rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 integrator on de (4.35) | e (Fig. 40)"),
         plant_surface: str = typer.Option("multilinear", "--plant-surface", help="plant tables: multilinear | smooth"),
-        jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes for a map"),
+        jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes for a map (a count)"),
         plot: Optional[str] = typer.Option(None, "--plot", help="write the map figure (FILE.svg or FILE.png)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
     ) -> None:
         """Linearise the real closed loop (inversion with its on-board model, actuators, PCH) at a trim,
         or map its stability, Γ-compliance and disk margin over speed x altitude."""
-        from pathlib import Path
-
         from ..fcs.loops import LOOP_IDS
 
-        if loop not in LOOP_IDS or loop == "V1":
-            fail(f"unknown elevator loop {loop!r}; valid: {', '.join(i for i in LOOP_IDS if i != 'V1')}")
+        elevator_loops = {i.lower(): i for i in LOOP_IDS if i != "V1"}
+        if loop.strip().lower() not in elevator_loops:
+            fail(f"unknown elevator loop {loop!r}; valid: {', '.join(elevator_loops.values())}")
+        loop = elevator_loops[loop.strip().lower()]
         speeds, altitudes = parse_range(speed, "--speed"), parse_range(altitude, "--altitude")
+        if not all(v > 0.0 for v in speeds):
+            fail(f"--speed {speed!r}: true airspeeds must be > 0 m/s")
+        if not (math.isfinite(gamma) and abs(gamma) < 90.0):
+            fail(f"--gamma {gamma:g}: the flight-path angle of a trim lies between -90 and 90 deg")
         if plot is not None:
-            if not plot.lower().endswith((".svg", ".png")):
-                fail(f"--plot file must end in .svg or .png, not {plot!r}")
-            if not Path(plot).resolve().parent.is_dir():
-                fail(f"--plot {plot!r}: no such folder {str(Path(plot).resolve().parent)!r}")
+            check_output_file(plot, "--plot", (".svg", ".png"))
         options = {"derivative_mode": derivative_mode, "inversion": inversion, "pch": pch,
                    "lift_damping": lift_damping, "elevator_acceleration_lift": acc_lift,
                    "elevator_rate_lift": rate_lift,

@@ -1,7 +1,14 @@
-"""How a command ends on bad input: one line on stderr and exit code 2 (never a traceback)."""
+"""How a command ends on bad input: one line on stderr and exit code 2 (never a traceback).
+
+The checks of output paths run before any work, so that an unwritable ``--plot`` or ``--out``
+costs nothing but the line saying so.
+"""
 from __future__ import annotations
 
-from typing import NoReturn
+import os
+import tempfile
+from pathlib import Path
+from typing import NoReturn, Sequence
 
 import typer
 
@@ -10,3 +17,50 @@ def fail(message: str, code: int = 2) -> NoReturn:
     """Print ``error: <message>`` on stderr and exit with ``code``."""
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code)
+
+
+def _can_write_in(folder: Path) -> bool:
+    """Can a file be created in ``folder``?  Tried, not guessed from the permission bits (root
+    passes every access check; a read-only or virtual file system does not show in them)."""
+    try:
+        fd, name = tempfile.mkstemp(prefix=".f16verify-probe-", dir=folder)
+    except OSError:
+        return False
+    os.close(fd)
+    os.unlink(name)
+    return True
+
+
+def _existing_ancestor(path: Path) -> Path:
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def check_output_file(path: str | Path, option: str, suffixes: Sequence[str] = ()) -> None:
+    """Exit with code 2 unless ``path`` can be written as a file: one of ``suffixes`` (any when
+    empty), in an existing folder that may be written, and not itself a folder."""
+    p = Path(path)
+    if suffixes and not p.name.lower().endswith(tuple(suffixes)):
+        fail(f"{option} file must end in {' or '.join(suffixes)}, not {str(path)!r}")
+    folder = p.resolve().parent
+    if p.is_dir():
+        fail(f"{option} {str(path)!r} is a folder; give a file name")
+    if not folder.is_dir():
+        fail(f"{option} {str(path)!r}: no such folder {str(folder)!r}")
+    if not _can_write_in(folder) or (p.exists() and not os.access(p, os.W_OK)):
+        fail(f"{option} {str(path)!r}: not writable")
+
+
+def check_output_folder(path: str | Path, option: str = "--out") -> None:
+    """Exit with code 2 unless ``path`` is a writable folder or can be created as one (its
+    nearest existing ancestor is a writable folder)."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        fail(f"{option} {str(path)!r} is a file, not a folder")
+    base = _existing_ancestor(p.resolve())
+    if not base.is_dir():
+        fail(f"{option} {str(path)!r}: {str(base)!r} is not a folder")
+    if not _can_write_in(base):
+        fail(f"{option} {str(path)!r}: {str(base)!r} is not writable")

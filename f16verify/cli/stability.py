@@ -21,39 +21,101 @@ analysis) and prints.  A call the memo answers imports neither the analysis nor 
 from __future__ import annotations
 
 import json
+import math
 import sys
 from typing import Optional
 
 import typer
 
 from ..errors import F16VerifyError
-from .exits import fail
+from . import text
+from .exits import check_output_file, fail
 
 SYNTAX_GAINS = "NAME=VALUE[,NAME=VALUE...]"
 
 
 def _parse_gains(text: Optional[str]) -> Optional[dict]:
+    """``NAME=VALUE,...`` as a dict; exits with code 2 when malformed, not finite or a name repeats."""
     if not text:
         return None
-    out = {}
+    out: dict = {}
     for part in text.split(","):
         name, sep, value = part.partition("=")
         try:
             if not sep or not name.strip():
                 raise ValueError
-            out[name.strip()] = float(value)
+            number = float(value)
         except ValueError:
             fail(f"malformed --gains {text!r}; expected {SYNTAX_GAINS}, e.g. Kp=5,Ki=1")
+        if not math.isfinite(number):
+            fail(f"--gains {name.strip()}={value.strip()}: a gain must be a finite number")
+        if name.strip() in out:
+            fail(f"--gains {text!r} gives {name.strip()} twice")
+        out[name.strip()] = number
     return out
 
 
 def _parse_floats(text: Optional[str], option: str) -> Optional[list]:
+    """Comma-separated finite numbers; exits with code 2 when malformed."""
     if not text:
         return None
     try:
-        return [float(v) for v in text.split(",")]
+        values = [float(v) for v in text.split(",")]
     except ValueError:
         fail(f"malformed {option} {text!r}; expected comma-separated numbers")
+    if not all(math.isfinite(v) for v in values):
+        fail(f"{option} {text!r}: every value must be a finite number")
+    return values
+
+
+def loop_id(text: str, *, allow_all: bool = True) -> str:
+    """The registry's spelling of a loop name given in any case (``V1``, ``v1``; ``all``)."""
+    from ..fcs.loops import LOOP_IDS
+
+    ids = {lid.lower(): lid for lid in LOOP_IDS}
+    key = text.strip().lower()
+    if allow_all and key == "all":
+        return "all"
+    if key not in ids:
+        fail(f"unknown loop {text!r}; valid: {', '.join(LOOP_IDS)}" + (", all" if allow_all else ""))
+    return ids[key]
+
+
+def check_overrides(loop: str, gains: Optional[dict], rm: Optional[list], w0s: Optional[list]) -> None:
+    """Exit with code 2 unless every ``--gains`` name is a gain of ``loop``'s error controller,
+    ``--rm`` gives the loop's reference model as a stable one (as many coefficients as its
+    relative degree, Hurwitz) and every ``--actuator-w0`` is positive."""
+    from ..fcs.error_controller import GAIN_NAMES
+    from ..fcs.loops import loop as loop_spec
+
+    rd = loop_spec(loop).relative_degree
+    names = GAIN_NAMES[rd]
+    unknown = [n for n in (gains or {}) if n not in names]
+    if unknown:
+        fail(f"--gains: {', '.join(unknown)} {'is not a gain' if len(unknown) == 1 else 'are not gains'} of "
+             f"{loop} (RD-{rd}); valid: {', '.join(names)}")
+    if rm is not None:
+        units = ", ".join(f"a{i} [1/s^{rd - i}]" if rd - i > 1 else f"a{i} [1/s]" for i in range(rd))
+        if len(rm) != rd:
+            fail(f"--rm: the reference model of {loop} (RD-{rd}) has {rd} coefficient{'s' if rd > 1 else ''} "
+                 f"{units}, got {len(rm)}")
+        if not _hurwitz(rm):
+            poly = {1: "s + a0", 2: "s^2 + a1 s + a0", 3: "s^3 + a2 s^2 + a1 s + a0"}[rd]
+            fail(f"--rm {','.join(f'{v:g}' for v in rm)}: not a stable reference model of {loop} "
+                 f"({poly} is stable only with every coefficient > 0" + (" and a1 a2 > a0" if rd == 3 else "") + ")")
+    if w0s is not None and not all(w > 0.0 for w in w0s):
+        fail(f"--actuator-w0 {','.join(f'{v:g}' for v in w0s)}: natural frequencies must be > 0 rad/s")
+
+
+def _hurwitz(coefficients: list) -> bool:
+    """Are all roots of s^r + a_{r-1} s^{r-1} + ... + a0 (``coefficients`` = a0..a_{r-1}, r <= 3)
+    in the open left half-plane (Routh-Hurwitz)?"""
+    if not all(a > 0.0 for a in coefficients):
+        return False
+    if len(coefficients) == 3:
+        a0, a1, a2 = coefficients
+        return a1 * a2 > a0
+    return True
 
 
 def _rows(result: dict) -> list[list[str]]:
@@ -114,16 +176,18 @@ def _print_text(result: dict) -> None:
         for line in _region_lines(result["region"]):
             console.print(line, highlight=False)
         return
-    typer.echo(head)
-    widths = [max(len(h), *(len(r[i]) for r in rows if r[2] != "note")) for i, h in enumerate(header)]
-    typer.echo("  ".join(h.ljust(w) for h, w in zip(header, widths)).rstrip())
+    text.echo(head)
+    plain: list = []
+    notes: dict = {}  # index into `plain` -> the note printed under that row
     for r in rows:
         if r[2] == "note":
-            typer.echo(" " * (widths[0] + widths[1] + 4) + "note: " + r[3])
+            notes[len(plain) - 1] = r[3]
         else:
-            typer.echo("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
-    for line in _region_lines(result["region"]):
+            plain.append(r)
+    for line in text.table(header, plain, notes=notes):
         typer.echo(line)
+    for line in _region_lines(result["region"]):
+        text.echo(line)
 
 
 def register(app: typer.Typer) -> None:
@@ -132,36 +196,45 @@ def register(app: typer.Typer) -> None:
     @app.command("stability")
     def stability(
         loop: str = typer.Option(..., "--loop", help="loop id (q1, V1, theta1, theta2, alpha1, alpha2, gamma1, "
-                                                      "gamma2, gamma3, nz1, nz2) or 'all'"),
+                                                      "gamma2, gamma3, nz1, nz2; any case) or 'all'"),
         boundary: str = typer.Option("imag", "--boundary", help="Γ: imag | shifted:SIGMA | hyperbola:SIGMA,ZETA | "
-                                                                "circle:RADIUS | sector:ZETA (join with '+')"),
+                                                                "circle:RADIUS | sector:ZETA (join with '+'); "
+                                                                "SIGMA >= 0 and RADIUS > 0 in 1/s, 0 < ZETA < 1"),
         params: Optional[str] = typer.Option(None, "--params", help="two gains of the parameter plane, e.g. Kp,Ki "
                                                                     "(default Kp,Ki for RD-1, Kp1,Kp2 otherwise)"),
         plot: Optional[str] = typer.Option(None, "--plot", help="write the region figure (FILE.svg or FILE.png)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object (a list for --loop all)"),
-        gains: Optional[str] = typer.Option(None, "--gains", help=f"override gains: {SYNTAX_GAINS} "
-                                                                  "(default: Tables 3-11, designed for gamma3/nz2)"),
-        rm: Optional[str] = typer.Option(None, "--rm", help="reference-model coefficients a0,a1,.. "
-                                                            "(default: the loop's)"),
+        gains: Optional[str] = typer.Option(None, "--gains", help=f"override gains: {SYNTAX_GAINS}, names of the "
+                                                                  "loop's RD: Kp,Ki | Kp1,Kp2,Ki | Kp1,Ki1,Kp2,Ki2,Kp3 "
+                                                                  "(SI; default: Tables 3-11, designed for gamma3/nz2)"),
+        rm: Optional[str] = typer.Option(None, "--rm", help="reference-model coefficients a0,a1,.. of "
+                                                            "s^r + .. + a1 s + a0, in 1/s^r .. 1/s, one per "
+                                                            "relative degree, stable (default: the loop's)"),
         rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 controller mapped in the region: "
                                                                           "de (integrator on e', tables) | e (Fig. 40)"),
         actuator_w0: Optional[str] = typer.Option(None, "--actuator-w0", help="intersect the region over these "
-                                                                               "actuator w0 values [rad/s], e.g. 15,20,25"),
+                                                                               "actuator natural frequencies w0 in rad/s (> 0), e.g. 15,20,25"),
         no_region: bool = typer.Option(False, "--no-region", help="pole table only"),
     ) -> None:
         """Pole/zero tables of the loop(s) beside Tables 3-11 and the parameter-space region."""
         from ..analysis.cache import stability_results
+        from ..analysis.gamma_regions import parse_boundary
         from ..fcs.loops import LOOP_IDS
 
-        if loop != "all" and loop not in LOOP_IDS:
-            fail(f"unknown loop {loop!r}; valid: {', '.join(LOOP_IDS)}, all")
+        loop = loop_id(loop)
         g = _parse_gains(gains)
         rm_c = _parse_floats(rm, "--rm")
         w0s = _parse_floats(actuator_w0, "--actuator-w0")
         if loop == "all" and (g or rm_c or plot):
             fail("--gains, --rm and --plot need a single --loop")
-        if plot and not plot.lower().endswith((".svg", ".png")):
-            fail(f"--plot file must end in .svg or .png, not {plot!r}")
+        for lid in LOOP_IDS if loop == "all" else [loop]:
+            check_overrides(lid, g, rm_c, w0s)
+        try:
+            parse_boundary(boundary)  # before any work (the analysis parses it again)
+        except F16VerifyError as exc:
+            fail(str(exc))
+        if plot:
+            check_output_file(plot, "--plot", (".svg", ".png"))
 
         try:
             results = stability_results(LOOP_IDS if loop == "all" else [loop], boundary, params, g, rm_c,

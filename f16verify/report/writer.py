@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -40,16 +40,20 @@ def _case_files(doc: Mapping[str, Any], src: Path) -> list[str]:
     return files
 
 
-def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool) -> dict[str, Path | str]:
+def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool,
+            phase: Callable[[str], None] | None = None) -> dict[str, Path | str]:
+    phase = phase or (lambda name: None)
     out: dict[str, Path | str] = {"json": out_dir / RESULTS}
     if not (pdf or keep_old_pdf):
         # a report.pdf of an earlier run next to new results would contradict them
         (out_dir / PDF).unlink(missing_ok=True)
     (out_dir / RESULTS).write_text(text, encoding="utf-8")
     out["junit"] = write_junit(doc, out_dir / JUNIT)
+    phase(HTML)
     (out_dir / HTML).write_text(render_html(doc, out_dir), encoding="utf-8")
     out["html"] = out_dir / HTML
     if pdf:
+        phase(PDF)
         result = write_pdf(out_dir / HTML, out_dir / PDF)
         if result:
             out["pdf"] = out_dir / PDF
@@ -59,18 +63,21 @@ def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_p
     return out
 
 
-def write_report(doc: Mapping[str, Any], out_dir: Path, pdf: bool = False) -> dict[str, Path | str]:
+def write_report(doc: Mapping[str, Any], out_dir: Path, pdf: bool = False,
+                 phase: Callable[[str], None] | None = None) -> dict[str, Path | str]:
     """Write the report files of ``doc`` into ``out_dir`` (figures must already be there).
 
     Returns the written paths under ``json``, ``junit``, ``html`` and (if written) ``pdf``;
     with ``pdf=True`` also ``pdf_message`` (how long it took, or why there is no PDF). A
     report.pdf left in ``out_dir`` by an earlier run is removed when no new one is written.
+    ``phase(file name)`` is called as the writing of index.html and of report.pdf begins (the
+    command line shows a progress line per phase).
     """
     out_dir = Path(out_dir)
     validate(doc)
     out_dir.mkdir(parents=True, exist_ok=True)
     text = dumps(doc)
-    return _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=False)
+    return _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=False, phase=phase)
 
 
 def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False) -> dict[str, Path | str]:

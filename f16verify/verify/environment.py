@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import platform
-import subprocess
+import shlex
+import sys
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import f16verify
+
+from ..buildinfo import checkout_revision, read_build_info
 
 _PACKAGES = {"numpy": "numpy", "scipy": "scipy", "control": "control", "numba": "numba"}
 
@@ -20,27 +23,31 @@ def _version(dist: str) -> str:
         return "not installed"
 
 
-def _git(args: list[str], cwd: Path) -> str | None:
-    try:
-        out = subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, timeout=10, check=True)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip()
-
-
 def git_revision() -> str | None:
-    """Short commit of the checkout the package is imported from, ``-dirty`` when tracked files
-    differ from it; None when the package does not live in a git work tree of its own."""
+    """Short commit the package comes from, ``-dirty`` when tracked files differed from it.
+
+    Asked of the git work tree the package lives in (a checkout on ``PYTHONPATH`` or an editable
+    install); for an installed copy (``pip install .``), the revision the build recorded
+    (:mod:`f16verify.buildinfo`).  None when neither knows (e.g. installed from a source archive
+    without git)."""
     pkg = Path(f16verify.__file__).resolve().parent
-    top = _git(["rev-parse", "--show-toplevel"], pkg)
-    # an installed package inside some other repository (e.g. a venv in a project) must not report that repo
-    if not top or Path(top).resolve() != pkg.parent:
-        return None
-    rev = _git(["rev-parse", "--short", "HEAD"], pkg)
-    if not rev:
-        return None
-    dirty = _git(["status", "--porcelain", "--untracked-files=no"], pkg)
-    return rev + ("-dirty" if dirty else "")
+    live = checkout_revision(pkg.parent)
+    if live is not None:
+        return live
+    rev = read_build_info(pkg).get("git_revision")
+    return rev if isinstance(rev, str) and rev else None
+
+
+def command_line(argv: list[str] | None = None) -> str:
+    """The command that made the run, shell-quoted (``argv`` default ``sys.argv``); the console
+    script and ``python -m f16verify.cli`` both read as ``f16verify ...``."""
+    argv = list(sys.argv if argv is None else argv)
+    if not argv:
+        return ""
+    prog = Path(argv[0]).name
+    if prog in ("__main__.py", "f16verify") or argv[0].endswith(("f16verify/cli/__main__.py", "f16verify.cli")):
+        prog = "f16verify"
+    return shlex.join([prog, *argv[1:]])
 
 
 def environment_stamp() -> dict[str, Any]:
@@ -51,5 +58,6 @@ def environment_stamp() -> dict[str, Any]:
     env.update({key: _version(dist) for key, dist in _PACKAGES.items()})
     env["platform"] = platform.platform()
     env["data_sha256"] = data_checksum()
+    env["command_line"] = command_line()
     return {"tool": {"name": "f16verify", "version": f16verify.__version__, "git_revision": git_revision()},
             "environment": env}
