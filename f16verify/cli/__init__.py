@@ -11,6 +11,7 @@ import json
 import math
 import os
 import sys
+import warnings
 from pathlib import Path
 from typing import Optional
 
@@ -232,6 +233,9 @@ def main() -> None:
     from .._jit import configure_kernels
 
     configure_kernels(prune=True)  # the compiled-kernel cache of this version; older versions tidied
+    # numpy's floating-point RuntimeWarnings (overflow, invalid value) are noise on a terminal: a
+    # result that is not finite is reported as such by the command (issue 14 item 6)
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
     try:
         code = app(standalone_mode=False)
     except F16VerifyError as exc:  # anything a command did not translate itself
