@@ -92,37 +92,27 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
     check_output_folder(out)  # before any case runs
     started = dt.datetime.now(dt.timezone.utc)
     t0 = time.perf_counter()
-    doc = written = None
     if _quiet():
         def progress(rec, done, total):
             typer.echo(summary.verdict_line(rec, done, total))
         records, errors = run_cases(paths, out, jobs, progress, member)
-        if len(errors) < len(paths):
-            doc = build_document(records, started, time.perf_counter() - t0)
-            phases = summary.Phases(echo=typer.echo)
-            written = write_report(doc, out, pdf=pdf, phase=phases)
-            phases.finish()
     else:
-        from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                      console=Console(highlight=False)) as bar:
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
             task = bar.add_task("running cases", total=len(paths))
 
             def progress(rec, done, total):
-                bar.console.print(summary.verdict_line(rec, done, total), markup=False)  # stays above the bar
+                bar.console.print(summary.verdict_line(rec, done, total), markup=False, highlight=False)  # above the bar
                 bar.update(task, completed=done)
             records, errors = run_cases(paths, out, jobs, progress, member)
-            if len(errors) < len(paths):
-                doc = build_document(records, started, time.perf_counter() - t0)
-                phases = summary.Phases(bar)
-                written = write_report(doc, out, pdf=pdf, phase=phases)
-                phases.finish()
-    if doc is None:  # no case could even be run: keep the report already in `out`
+    if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)
         raise typer.Exit(2)
+    doc = build_document(records, started, time.perf_counter() - t0)
+    with summary.report_phases(_quiet()) as phase:  # a progress line per phase (HTML, PDF)
+        written = write_report(doc, out, pdf=pdf, phase=phase)
     for line in summary.summary_lines(doc, written, errors):
         typer.echo(line)
     for line in errors:

@@ -10,8 +10,11 @@ from __future__ import annotations
 import os
 import re
 import time
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterator, Mapping
+
+import typer
 
 from . import text
 
@@ -128,6 +131,23 @@ class Phases:
             self.bar.update(task, total=1, completed=1, description=f"{label}: {took:.1f} s")
         else:
             self.echo(f"{label}: {took:.1f} s")
+
+
+@contextmanager
+def report_phases(plain: bool) -> Iterator[Phases]:
+    """A :class:`Phases` for ``write_report(..., phase=...)``: rich progress lines on a terminal,
+    plain lines when ``plain``; the last phase is ended on leaving."""
+    if plain:
+        phases = Phases(echo=typer.echo)
+        yield phases
+        phases.finish()
+        return
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn()) as bar:
+        phases = Phases(bar)
+        yield phases
+        phases.finish()
 
 
 def plain_output() -> bool:
