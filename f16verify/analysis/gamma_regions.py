@@ -131,8 +131,6 @@ def parse_region(spec: str) -> GammaRegion:
         return GammaRegion("imag")
     if kind == "shifted":
         (sigma,) = _numbers(arg, 1, spec)
-        if sigma < 0.0:  # Re s < -SIGMA with SIGMA < 0 would admit unstable roots
-            raise UsageError(f"shifted needs SIGMA >= 0 in 1/s (got {spec!r}); valid: {BOUNDARY_SYNTAX}")
         return GammaRegion("shifted", sigma=sigma)
     if kind == "hyperbola":
         sigma, zeta = _numbers(arg, 2, spec)

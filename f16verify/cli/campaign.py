@@ -18,42 +18,43 @@ import typer
 
 from ..errors import F16VerifyError
 from ..schema import to_json_value
+from . import text
 from .exits import fail
 
 
 def _print(result: dict) -> None:
     if result.get("interrupted"):
-        typer.echo(f"interrupted: {result['samples']} of {result['samples_planned']} members finished; "
+        text.echo(f"interrupted: {result['samples']} of {result['samples_planned']} members finished; "
                    "the rates below are theirs")
-    typer.echo(f"campaign {result['case']}: {result['samples']} members, seed {result['seed']}, target pass rate "
+    text.echo(f"campaign {result['case']}: {result['samples']} members, seed {result['seed']}, target pass rate "
                f"{result['pass_rate_target']:g} (lower bound of the {100 * result['confidence']:g} % "
                "Clopper-Pearson interval)")
     for p in result["parameters"]:
-        typer.echo(f"  {p}")
+        text.echo(f"  {p}")
     for c in result["checks"]:
         if c["pass_rate"] is None:
             continue
         lo, hi = c["ci"]
-        typer.echo(f"  {'PASS' if c['passed'] else 'FAIL'}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
+        text.echo(f"  {'PASS' if c['passed'] else 'FAIL'}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
                    f"{100 * hi:5.1f}]  {c['requirement']}: {c['name']}  (worst: member {c['worst_member']})")
     failed = [m for m in result["members"] if not m["passed"]]
-    typer.echo(f"  {len(failed)} of {result['samples']} members fail a check")
+    text.echo(f"  {len(failed)} of {result['samples']} members fail a check")
     for m in failed[:10]:
         params = ", ".join(f"{k} = {v:.4g}" for k, v in m["params"].items())
         reason = m["reason"] if len(m["reason"]) <= 100 else m["reason"][:97] + "..."
-        typer.echo(f"    member {m['k']} ({params})")
-        typer.echo(f"      {reason}")
+        text.echo(f"    member {m['k']} ({params})")
+        text.echo(f"      {reason}")
     if len(failed) > 10:
-        typer.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
+        text.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
     w = result.get("worst_case")
     if w:
         params = ",".join(f"{k}={v:.6g}" for k, v in w["params"].items())
-        typer.echo(f"  worst case after {w['evaluations']} evaluations (smallest relative margin {w['margin']:.3g}): "
+        text.echo(f"  worst case after {w['evaluations']} evaluations (smallest relative margin {w['margin']:.3g}): "
                    f"{params}")
         for c in w["checks"]:
-            typer.echo(f"    {c['verdict']:<5} margin {c['margin']:+.3g}  {c['requirement']}: {c['name']}")
-        typer.echo(f"    fly it again: f16verify run {result['case']} --params {params}")
-    typer.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
+            text.echo(f"    {c['verdict']:<5} margin {c['margin']:+.3g}  {c['requirement']}: {c['name']}")
+        typer.echo(f"    fly it again: f16verify run {result['case']} --params {params}")  # one line to copy
+    text.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
 
 
 def _with_progress(work, total: int):

@@ -230,9 +230,13 @@ def register(app: typer.Typer) -> None:
         for lid in LOOP_IDS if loop == "all" else [loop]:
             check_overrides(lid, g, rm_c, w0s)
         try:
-            parse_boundary(boundary)  # before any work (the analysis parses it again)
+            regions = parse_boundary(boundary)  # before any work (the analysis parses it again)
         except F16VerifyError as exc:
             fail(str(exc))
+        for r in regions:  # the analysis maps any Γ; a shift to the right admits unstable roots
+            if r.kind == "shifted" and r.sigma < 0.0:
+                fail(f"--boundary {boundary!r}: shifted needs SIGMA >= 0 in 1/s (Re s < -SIGMA; a negative SIGMA "
+                     "admits unstable roots)")
         if plot:
             check_output_file(plot, "--plot", (".svg", ".png"))
 
