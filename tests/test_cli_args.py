@@ -124,6 +124,8 @@ def test_report_accepts_the_results_folder(tmp_path):
     assert "index.html" in text_out and (out / "index.html").read_text() == before
     code, _, err = invoke("report", str(tmp_path))
     assert code == 2 and "without results.json" in err
+    code, _, err = invoke("report", str(out), "--out", str(out / "index.html"))  # a file as the output folder
+    assert code == 2 and "is a file, not a folder" in err and (out / "index.html").read_text() == before
 
 
 def test_run_ends_with_the_failure_table_counts_and_the_report_path(tmp_path):

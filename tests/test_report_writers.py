@@ -372,3 +372,19 @@ def test_case_findings_link_to_the_findings_section(tmp_path):
     ctx = build_context(doc, out)
     view = next(v for v in ctx["case_views"] if v["case"]["id"] == case["id"])
     assert view["findings"][0]["anchor"] == ctx["finding_anchor"][f"F-{case['id']}-1"]
+
+
+def test_environment_shows_the_command_line_when_recorded(tmp_path):
+    doc = make_document(tmp_path / "a")
+    html = (write_report(doc, tmp_path / "a")["html"]).read_text()
+    assert "Command line" not in html  # a document written before it was recorded still renders
+    doc = make_document(tmp_path / "b")
+    doc["environment"]["command_line"] = "f16verify run-all --out 'x <y>'"
+    html = (write_report(doc, tmp_path / "b")["html"]).read_text()
+    assert "Command line" in html and "f16verify run-all --out &#39;x &lt;y&gt;&#39;" in html
+
+
+def test_write_report_announces_each_phase(tmp_path):
+    seen = []
+    write_report(make_document(tmp_path / "c"), tmp_path / "c", phase=seen.append)
+    assert seen == ["index.html"]
