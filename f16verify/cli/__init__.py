@@ -103,7 +103,8 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
             task = bar.add_task("running cases", total=len(paths))
 
             def progress(rec, done, total):
-                bar.console.print(summary.verdict_line(rec, done, total), markup=False, highlight=False)  # above the bar
+                # printed through the bar's console: the line stays above the bar
+                bar.console.print(summary.verdict_line(rec, done, total), markup=False, highlight=False)
                 bar.update(task, completed=done)
             records, errors = run_cases(paths, out, jobs, progress, member)
     if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`

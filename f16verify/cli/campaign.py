@@ -81,7 +81,8 @@ def register(app: typer.Typer) -> None:
                  samples: Optional[int] = typer.Option(None, "--samples", min=1, max=100000,
                                                        help="members to fly, a count 1-100000 (default: the case's "
                                                             "uncertainty.samples)"),
-                 seed: int = typer.Option(0, "--seed", min=0, help="seed of the members' random streams (an integer >= 0)"),
+                 seed: int = typer.Option(0, "--seed", min=0,
+                                          help="seed of the members' random streams (an integer >= 0)"),
                  jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes on this machine (a count)"),
                  scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                                          help="address of a Dask scheduler, e.g. tcp://host:8786"),
@@ -90,7 +91,8 @@ def register(app: typer.Typer) -> None:
                  worst_case: bool = typer.Option(False, "--worst-case",
                                                  help="also search the bounds (differential evolution, seeded) for "
                                                       "the vector with the smallest check margin"),
-                 maxiter: int = typer.Option(8, "--maxiter", min=1, max=1000, help="generations of the search (a count 1-1000)"),
+                 maxiter: int = typer.Option(8, "--maxiter", min=1, max=1000,
+                                             help="generations of the search (a count 1-1000)"),
                  popsize: int = typer.Option(5, "--popsize", min=2, max=100,
                                              help="population of the search per parameter (a count 2-100)"),
                  as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:

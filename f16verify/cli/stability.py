@@ -204,16 +204,18 @@ def register(app: typer.Typer) -> None:
                                                                     "(default Kp,Ki for RD-1, Kp1,Kp2 otherwise)"),
         plot: Optional[str] = typer.Option(None, "--plot", help="write the region figure (FILE.svg or FILE.png)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object (a list for --loop all)"),
-        gains: Optional[str] = typer.Option(None, "--gains", help=f"override gains: {SYNTAX_GAINS}, names of the "
-                                                                  "loop's RD: Kp,Ki | Kp1,Kp2,Ki | Kp1,Ki1,Kp2,Ki2,Kp3 "
-                                                                  "(SI; default: Tables 3-11, designed for gamma3/nz2)"),
+        gains: Optional[str] = typer.Option(None, "--gains",
+                                            help=f"override gains: {SYNTAX_GAINS}, names of the loop's RD: Kp,Ki | "
+                                                 "Kp1,Kp2,Ki | Kp1,Ki1,Kp2,Ki2,Kp3 (SI; default: Tables 3-11, "
+                                                 "designed for gamma3/nz2)"),
         rm: Optional[str] = typer.Option(None, "--rm", help="reference-model coefficients a0,a1,.. of "
                                                             "s^r + .. + a1 s + a0, in 1/s^r .. 1/s, one per "
                                                             "relative degree, stable (default: the loop's)"),
         rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 controller mapped in the region: "
                                                                           "de (integrator on e', tables) | e (Fig. 40)"),
-        actuator_w0: Optional[str] = typer.Option(None, "--actuator-w0", help="intersect the region over these "
-                                                                               "actuator natural frequencies w0 in rad/s (> 0), e.g. 15,20,25"),
+        actuator_w0: Optional[str] = typer.Option(None, "--actuator-w0",
+                                                  help="intersect the region over these actuator natural "
+                                                       "frequencies w0 in rad/s (> 0), e.g. 15,20,25"),
         no_region: bool = typer.Option(False, "--no-region", help="pole table only"),
     ) -> None:
         """Pole/zero tables of the loop(s) beside Tables 3-11 and the parameter-space region."""
