@@ -21,44 +21,45 @@ import typer
 
 from ..errors import F16VerifyError
 from ..schema import to_json_value
-from .exits import fail
+from . import text
+from .exits import check_output_folder, fail
 
 
 def _print(result: dict) -> None:
     if result.get("interrupted"):
-        typer.echo(f"interrupted: {result['samples']} of {result['samples_planned']} members finished; "
+        text.echo(f"interrupted: {result['samples']} of {result['samples_planned']} members finished; "
                    "the rates below are theirs")
-    typer.echo(f"campaign {result['case']}: {result['samples']} members, seed {result['seed']}, target pass rate "
+    text.echo(f"campaign {result['case']}: {result['samples']} members, seed {result['seed']}, target pass rate "
                f"{result['pass_rate_target']:g} (lower bound of the {100 * result['confidence']:g} % "
                "Clopper-Pearson interval)")
     for p in result["parameters"]:
-        typer.echo(f"  {p}")
+        text.echo(f"  {p}")
     for c in result["checks"]:
         if c["pass_rate"] is None:
             continue
         lo, hi = c["ci"]
         verdict = ("PASS" if c["passed"] else "FAIL") if c.get("claim", True) else "-   "  # fails nominally
-        typer.echo(f"  {verdict}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
+        text.echo(f"  {verdict}  {100 * c['pass_rate']:5.1f} % [{100 * lo:5.1f}, "
                    f"{100 * hi:5.1f}]  {c['requirement']}: {c['name']}  (worst: member {c['worst_member']})")
     failed = [m for m in result["members"] if not m["passed"]]
-    typer.echo(f"  {len(failed)} of {result['samples']} members fail a check")
+    text.echo(f"  {len(failed)} of {result['samples']} members fail a check")
     for m in failed[:10]:
         params = ", ".join(f"{k} = {v:.4g}" for k, v in m["params"].items())
         reason = m["reason"] if len(m["reason"]) <= 100 else m["reason"][:97] + "..."
-        typer.echo(f"    member {m['k']} ({params})")
-        typer.echo(f"      {reason}")
+        text.echo(f"    member {m['k']} ({params})")
+        text.echo(f"      {reason}")
     if len(failed) > 10:
-        typer.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
+        text.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
     w = result.get("worst_case")
     if w:
         params = ",".join(f"{k}={v:.6g}" for k, v in w["params"].items())
-        typer.echo(f"  worst case after {w['evaluations']} evaluations (smallest relative margin {w['margin']:.3g}): "
+        text.echo(f"  worst case after {w['evaluations']} evaluations (smallest relative margin {w['margin']:.3g}): "
                    f"{params}")
         for c in w["checks"]:
-            typer.echo(f"    {c['verdict']:<5} margin {c['margin']:+.3g}  {c['requirement']}: {c['name']}")
-        typer.echo(f"    fly it again: f16verify run {result['case']} --params {params}")
-    typer.echo("  ('-': the check fails nominally, no claim)")
-    typer.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
+            text.echo(f"    {c['verdict']:<5} margin {c['margin']:+.3g}  {c['requirement']}: {c['name']}")
+        typer.echo(f"    fly it again: f16verify run {result['case']} --params {params}")  # one line to copy
+    text.echo("  ('-': the check fails nominally, no claim)")
+    text.echo(f"-> {'PASS' if result['passed'] else 'FAIL'}")
 
 
 def _with_progress(work, total: int):
@@ -81,31 +82,33 @@ def register(app: typer.Typer) -> None:
     """Add ``campaign`` to ``app``."""
 
     @app.command("campaign")
-    def campaign(case: str = typer.Argument(..., help="case id or path to a case file with an [uncertainty] table"),
+    def campaign(case: str = typer.Argument(..., help="case id or path to a case file with an uncertainty table"),
                  samples: Optional[int] = typer.Option(None, "--samples", min=1, max=100000,
-                                                       help="members to fly (default: the case's uncertainty.samples)"),
+                                                       help="members to fly, a count 1-100000 (default: the case's "
+                                                            "uncertainty.samples)"),
                  seed: Optional[int] = typer.Option(None, "--seed", min=0,
-                                                    help="seed of the members' random streams (default: the case's "
-                                                         "uncertainty.seed, 0)"),
-                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes (embedded, this machine)"),
+                                                    help="seed of the members' random streams, an integer >= 0 "
+                                                         "(default: the case's uncertainty.seed, 0)"),
+                 jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes on this machine (a count)"),
                  scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                                          help="address of a Dask scheduler, e.g. tcp://host:8786"),
                  workers: Optional[int] = typer.Option(None, "--workers", min=1, max=256,
-                                                       help="start a Dask LocalCluster of N processes"),
+                                                       help="start a Dask LocalCluster of N processes (1-256)"),
                  worst_case: Optional[bool] = typer.Option(None, "--worst-case/--no-worst-case",
                                                            help="also search the bounds (differential evolution, "
                                                                 "seeded) for the vector with the smallest margin of "
                                                                 "the nominally passing checks (default: if the case "
-                                                                "has [uncertainty.worst_case])"),
+                                                                "has an uncertainty.worst_case table)"),
                  maxiter: Optional[int] = typer.Option(None, "--maxiter", min=1, max=1000,
-                                                       help="generations of the search (default: the case's, or 8)"),
+                                                       help="generations of the search, a count 1-1000 (default: "
+                                                            "the case's, or 8)"),
                  popsize: Optional[int] = typer.Option(None, "--popsize", min=2, max=100,
-                                                       help="population of the search per parameter (default: the "
-                                                            "case's, or 5)"),
+                                                       help="population of the search per parameter, a count 2-100 "
+                                                            "(default: the case's, or 5)"),
                  out: Path = typer.Option(Path("reports/campaign"), "--out",
                                           help="report folder (the case page with its campaign section)"),
                  as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
-        """Fly the case nominally and then for N members drawn from its [uncertainty] table: each check's
+        """Fly the case nominally and then for N members drawn from its uncertainty table: each check's
         pass rate with its 95 % Clopper-Pearson interval, the worst members, optionally a worst-case
         search; the report (with the campaign section) goes to --out."""
         import datetime as dt
@@ -116,6 +119,7 @@ def register(app: typer.Typer) -> None:
         from ..verify.suite import build_document, campaign_case
         from ..verify.uncertainty import WorstCaseSpec
 
+        check_output_folder(out)
         started = dt.datetime.now(dt.timezone.utc)
         t0 = time.perf_counter()
         try:
@@ -144,5 +148,5 @@ def register(app: typer.Typer) -> None:
             typer.echo(json.dumps(to_json_value(result), allow_nan=False))
         else:
             _print(result)
-            typer.echo(f"  report: {written['html']}")
+            text.echo(f"  report: {written['html']}")
         raise typer.Exit(0 if result["passed"] else 1)

@@ -21,7 +21,8 @@ import typer
 
 from ..errors import F16VerifyError
 from ..schema import to_json_value
-from .exits import fail
+from . import text
+from .exits import check_output_file, fail
 
 RANGE_SYNTAX = "START:STOP:COUNT, A,B,C or one value"
 
@@ -52,38 +53,38 @@ def _print_point(rl) -> None:
     from ..analysis.real_loop import eigenvalue_text
 
     d = rl.as_dict()
-    typer.echo(f"real closed loop {' + '.join(d['loops'])} at V = {d['speed']:g} m/s, h = {d['altitude']:g} m, "
+    text.echo(f"real closed loop {' + '.join(d['loops'])} at V = {d['speed']:g} m/s, h = {d['altitude']:g} m, "
                f"gamma = {d['gamma_deg']:g} deg: alpha {d['trim']['alpha_deg']:.3f} deg, elevator "
                f"{d['trim']['elevator_deg']:.3f} deg, throttle {d['trim']['throttle']:.4f} "
                f"(equilibrium residual {d['equilibrium_residual']:.1e})")
     ls = rl.least_stable
     verdict = "STABLE" if rl.stable else ("SLOWLY UNSTABLE" if rl.slowly_unstable else "UNSTABLE")
-    typer.echo(f"  {verdict}: least-stable mode {eigenvalue_text(ls.eigenvalue)} 1/s "
+    text.echo(f"  {verdict}: least-stable mode {eigenvalue_text(ls.eigenvalue)} 1/s "
                f"(damping {ls.zeta:.3f}), lives in {ls.lives_in}")
-    typer.echo(f"  {'eigenvalue [1/s]':<24} {'kind':<9} {'damping':>8} {'wn [rad/s]':>11}  lives in")
+    text.echo(f"  {'eigenvalue [1/s]':<24} {'kind':<9} {'damping':>8} {'wn [rad/s]':>11}  lives in")
     for m in rl.modes:
-        typer.echo(f"  {eigenvalue_text(m.eigenvalue):<24} {m.kind:<9} {m.zeta:>8.3f} {m.wn:>11.4g}  {m.lives_in}")
+        text.echo(f"  {eigenvalue_text(m.eigenvalue):<24} {m.kind:<9} {m.zeta:>8.3f} {m.wn:>11.4g}  {m.lives_in}")
     for ch, mg in rl.margins.items():
-        typer.echo(f"  margins at the {ch} command: gain {mg.gain_margin_db:.2f} dB, phase {mg.phase_margin_deg:.1f} deg, "
+        text.echo(f"  margins at the {ch} command: gain {mg.gain_margin_db:.2f} dB, phase {mg.phase_margin_deg:.1f} deg, "
                    f"delay {mg.delay_margin_s:.3g} s, disk {mg.disk_margin:.3f} (±{mg.disk_gain_margin_db:.2f} dB, "
                    f"±{mg.disk_phase_margin_deg:.1f} deg)" + ("" if mg.closed_loop_stable else
                                                               "  [closed loop unstable: no guarantee]"))
     for c in rl.ideal:
         pairs = "; ".join(f"{eigenvalue_text(p)} -> {eigenvalue_text(q)}" for p, q in zip(c.poles, c.paired) if p.imag >= 0)
-        typer.echo(f"  ideal inversion {c.loop} ({c.situation}): poles -> nearest real-loop poles: {pairs}")
+        text.echo(f"  ideal inversion {c.loop} ({c.situation}): poles -> nearest real-loop poles: {pairs}")
         mg = c.margins
-        typer.echo(f"    margins at the ideal model's actuator input: phase {mg.phase_margin_deg:.1f} deg, "
+        text.echo(f"    margins at the ideal model's actuator input: phase {mg.phase_margin_deg:.1f} deg, "
                    f"disk {mg.disk_margin:.3f}, delay {mg.delay_margin_s:.3g} s")
 
 
 def _print_map(emap) -> None:
     c = emap.counts()
-    typer.echo(f"real closed loop {' + '.join(emap.loops)} over {len(emap.speeds)} speeds x {len(emap.altitudes)} "
+    text.echo(f"real closed loop {' + '.join(emap.loops)} over {len(emap.speeds)} speeds x {len(emap.altitudes)} "
                f"altitudes: {c['trimmed']} of {c['points']} points trim, {c['stable']} stable, "
                f"{c['slowly_unstable']} only slowly unstable, "
                f"{c['gamma_compliant']} with the design poles in their Γ "
                f"({', '.join(f'{k}: {r}' for k, r in emap.regions.items())})")
-    typer.echo("  S stable, U unstable, u only slowly unstable (doubling > 55 s), . no trim / outside the envelope; "
+    text.echo("  S stable, U unstable, u only slowly unstable (doubling > 55 s), . no trim / outside the envelope; "
                "the number: disk margin at the elevator")
     typer.echo("  h [m] \\ V [m/s] " + " ".join(f"{v:>7g}" for v in emap.speeds))
     n = len(emap.speeds)
@@ -98,7 +99,7 @@ def _print_map(emap) -> None:
         typer.echo(f"  {emap.altitudes[i]:>15g} " + " ".join(cells))
     reasons = sorted({p.reason.split(';')[0] for p in emap.points if not p.trimmed})
     for r in reasons[:6]:
-        typer.echo(f"  empty: {r}")
+        text.echo(f"  empty: {r}")
 
 
 def register(app: typer.Typer) -> None:
@@ -106,10 +107,10 @@ def register(app: typer.Typer) -> None:
 
     @app.command("envelope")
     def envelope(
-        loop: str = typer.Option(..., "--loop", help="the elevator loop (its cascade is added), e.g. nz1"),
+        loop: str = typer.Option(..., "--loop", help="the elevator loop (its cascade is added; any case), e.g. nz1"),
         speed: str = typer.Option("100:200:11", "--speed", help=f"true airspeed in m/s: {RANGE_SYNTAX}"),
         altitude: str = typer.Option("0:12000:7", "--altitude", help=f"altitude in m: {RANGE_SYNTAX}"),
-        gamma: float = typer.Option(0.0, "--gamma", help="flight-path angle of the trim in deg"),
+        gamma: float = typer.Option(0.0, "--gamma", help="flight-path angle of the trim in deg (-90 < gamma < 90)"),
         velocity: bool = typer.Option(True, "--velocity/--no-velocity", help="fly V1 on the throttle as in chapter 5"),
         derivative_mode: str = typer.Option("gradient", "--derivative-mode",
                                             help="on-board partials: gradient | exact | smooth"),
@@ -125,24 +126,25 @@ def register(app: typer.Typer) -> None:
                                              help="nz1 law with the printed K_alpha - T cos(alpha)"),
         rd2_integrator: str = typer.Option("de", "--rd2-integrator", help="RD-2 integrator on de (4.35) | e (Fig. 40)"),
         plant_surface: str = typer.Option("multilinear", "--plant-surface", help="plant tables: multilinear | smooth"),
-        jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes for a map"),
+        jobs: int = typer.Option(1, "--jobs", min=1, help="worker processes for a map (a count)"),
         plot: Optional[str] = typer.Option(None, "--plot", help="write the map figure (FILE.svg or FILE.png)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
     ) -> None:
         """Linearise the real closed loop (inversion with its on-board model, actuators, PCH) at a trim,
         or map its stability, Γ-compliance and disk margin over speed x altitude."""
-        from pathlib import Path
-
         from ..fcs.loops import LOOP_IDS
 
-        if loop not in LOOP_IDS or loop == "V1":
-            fail(f"unknown elevator loop {loop!r}; valid: {', '.join(i for i in LOOP_IDS if i != 'V1')}")
+        elevator_loops = {i.lower(): i for i in LOOP_IDS if i != "V1"}
+        if loop.strip().lower() not in elevator_loops:
+            fail(f"unknown elevator loop {loop!r}; valid: {', '.join(elevator_loops.values())}")
+        loop = elevator_loops[loop.strip().lower()]
         speeds, altitudes = parse_range(speed, "--speed"), parse_range(altitude, "--altitude")
+        if not all(v > 0.0 for v in speeds):
+            fail(f"--speed {speed!r}: true airspeeds must be > 0 m/s")
+        if not (math.isfinite(gamma) and abs(gamma) < 90.0):
+            fail(f"--gamma {gamma:g}: the flight-path angle of a trim lies between -90 and 90 deg")
         if plot is not None:
-            if not plot.lower().endswith((".svg", ".png")):
-                fail(f"--plot file must end in .svg or .png, not {plot!r}")
-            if not Path(plot).resolve().parent.is_dir():
-                fail(f"--plot {plot!r}: no such folder {str(Path(plot).resolve().parent)!r}")
+            check_output_file(plot, "--plot", (".svg", ".png"))
         options = {"derivative_mode": derivative_mode, "inversion": inversion, "pch": pch,
                    "lift_damping": lift_damping, "elevator_acceleration_lift": acc_lift,
                    "elevator_rate_lift": rate_lift,
@@ -178,7 +180,7 @@ def register(app: typer.Typer) -> None:
         if len(emap.points) == 1:
             p = emap.points[0]
             if rl is None:
-                typer.echo(f"V = {p.speed:g} m/s, h = {p.altitude:g} m: not linearised: {p.reason}")
+                text.echo(f"V = {p.speed:g} m/s, h = {p.altitude:g} m: not linearised: {p.reason}")
             else:
                 _print_point(rl)
         else:
