@@ -40,6 +40,11 @@ def inconsistencies() -> list[dict[str, str]]:
     return copy.deepcopy(_load("spec_register.json")["inconsistencies"])
 
 
+def pole_matching() -> str:
+    """The rule by which a recomputed pole or zero matches a published one (Tables 3-11)."""
+    return str(_load("requirements.json")["pole_matching"])
+
+
 def lookup() -> dict[str, dict[str, str]]:
     """All register entries (REQ-, A-, R-, I-) by id, each with a ``kind`` and a one-line ``text``."""
     out: dict[str, dict[str, str]] = {}

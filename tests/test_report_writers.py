@@ -172,7 +172,8 @@ def test_fail_is_marked_everywhere(report):
     req = next(r for r in loaded["requirements"] if r["id"] == "REQ-NDI-04")
     assert req["verdict"] == FAIL and req["cases"] == ["NDI-WEIRD"]
     html = (out / "index.html").read_text(encoding="utf-8")
-    row = re.search(r'<tr class="v-fail">\s*<td><a href="#req-REQ-NDI-04">REQ-NDI-04</a></td>.*?</tr>', html, re.S)
+    row = re.search(r'<tr id="case-NDI-WEIRD-c1" class="v-fail">\s*<td><a href="#req-REQ-NDI-04">REQ-NDI-04</a></td>.*?</tr>',
+                    html, re.S)
     assert row and "FAIL</span>" in row.group(0)
     assert "Overall verdict" in html and re.search(r'<title>[^<]*FAIL</title>', html)
     tc = next(t for t in _junit(out).iter("testcase") if t.get("name").startswith("REQ-NDI-04"))
@@ -194,9 +195,9 @@ def test_html_lists_every_case_and_requirement(report):
 def test_deviation_shows_explanation(report):
     _, out, _ = report
     html = (out / "index.html").read_text(encoding="utf-8")
-    section = html[html.index('id="findings"'):html.index('id="registers"')]
-    assert "I-01: the printed −39.06 duplicates a pole" in section
-    assert "I-12: the thesis&#39; ≈6 s contradicts the Table 1 rate limit" in section
+    section = html[html.index('id="what-failed"'):html.index('id="traceability"')]
+    assert 'I-01</a>: the printed −39.06 duplicates a pole' in section
+    assert 'I-12</a>: the thesis&#39; ≈6 s contradicts the Table 1 rate limit' in section
     tc = next(t for t in _junit(out).iter("testcase") if t.get("name") == "REQ-TAB-03 no-PCH zeros")
     assert tc.find("failure") is None and "I-01" in tc.find("system-out").text
     assert tc.find("properties/property").get("value") == DEVIATION
@@ -388,3 +389,171 @@ def test_write_report_announces_each_phase(tmp_path):
     seen = []
     write_report(make_document(tmp_path / "c"), tmp_path / "c", phase=seen.append)
     assert seen == ["index.html"]
+
+
+# --- what failed and why, badge links, expected stops, readable checks, registers, compact PDF (issue 13) ---
+
+def _with_unexplained_fail(doc: dict) -> dict:
+    """The document plus a FAIL check without an explanation in a case whose finding explains it."""
+    case = _case("X-UNEXPL", "simulation", [
+        judge("REQ-SIM-04", "overshoot of the q step", 0.0967, "<=", 0.01, unit="fraction"),
+        judge("REQ-SIM-04", "settling time", 1.5, "<=", 3.0, unit="s"),
+    ], findings=["The thesis plots a different step. Only the step back to trim overshoots (0.0967 of the step), "
+                 "where the elevator sits at its rate limit for R-10 reasons."])
+    doc["cases"].append(case)
+    doc["summary"] = aggregate.summary(doc["cases"])
+    doc["requirements"] = aggregate.requirement_table(doc["cases"], registers.requirements())
+    return doc
+
+
+def test_what_failed_lists_every_fail_and_deviation_with_its_reason(tmp_path):
+    from f16verify.report.html import build_context
+
+    out = tmp_path / "run"
+    doc = _with_unexplained_fail(make_document(out))
+    write_report(doc, out)
+    ctx = build_context(doc, out)
+    expected = [(c["id"], k["name"]) for c in doc["cases"] for k in c["checks"] if k["verdict"] in (FAIL, DEVIATION)]
+    expected.append(("S5-1", "the case's runs"))  # the error case fails without any check: listed with its reason
+    rows = ctx["failures"]
+    assert sorted((r["case"]["id"], r["view"]["check"]["name"]) for r in rows) == sorted(expected)
+    assert [r["view"]["check"]["verdict"] for r in rows] == sorted((r["view"]["check"]["verdict"] for r in rows),
+                                                                    key=[FAIL, DEVIATION].index)
+    assert all(r["reason"] for r in rows)  # every row says why
+    assert next(r for r in rows if r["case"]["id"] == "S5-1")["reason"].startswith("RuntimeError: integrator")
+    unexplained = next(r for r in rows if r["case"]["id"] == "X-UNEXPL")
+    # the sentence of the finding that quotes the value, not the finding's first sentence
+    assert unexplained["reason"].startswith("Only the step back to trim overshoots")
+    html = (out / "index.html").read_text(encoding="utf-8")
+    section = html[html.index('<section id="what-failed"'):html.index('<section id="traceability"')]
+    assert html.index('<section id="summary"') < html.index('<section id="what-failed"')
+    for r in rows:
+        assert f'<tr id="{r["anchor"]}"' in section
+    assert "Only the step back to trim overshoots" in section and 'href="#reg-R-10"' in section
+    assert 'href="#what-failed"' in html[html.index('<section id="summary"'):html.index('<section id="what-failed"')]
+
+
+def test_badge_links_resolve_to_anchors_that_exist(tmp_path):
+    out = tmp_path / "run"
+    doc = _with_unexplained_fail(make_document(out))
+    write_report(doc, out)
+    html = (out / "index.html").read_text(encoding="utf-8")
+    ids = set(re.findall(r'\bid="([^"]+)"', html))
+    hrefs = set(re.findall(r'href="#([^"]+)"', html))
+    assert hrefs and not hrefs - ids, sorted(hrefs - ids)
+    # every FAIL or DEVIATION badge is a link (the legend rows of the summary included)
+    badges = re.findall(r'(<a class="badge-link" href="#[^"]+"[^>]*>)?<span class="badge v-(fail|deviation)">', html)
+    assert badges and all(link for link, _ in badges)
+    # a check's badge leads to its row of the table, and that row back to the check
+    assert re.search(r'<tr id="case-X-UNEXPL-c1" class="v-fail">.*?href="#why-X-UNEXPL-1"', html, re.S)
+    assert re.search(r'<tr id="why-X-UNEXPL-1" class="v-fail">.*?href="#case-X-UNEXPL-c1"', html, re.S)
+
+
+def test_expected_divergence_is_shown_as_pass_with_its_reason(tmp_path):
+    out = tmp_path / "run"
+    doc = make_document(out)
+    reason = "run thesis_law: stopped at t = 0.280 s: the state became NaN or infinite (divergence)"
+    stopped = _case("X-DIVERGE", "simulation", [judge("REQ-NDI-10", "the thesis law diverges (run stops)", False,
+                                                      "==", False)], status="stopped", reason=reason)
+    broken = _case("X-BROKE", "simulation", [Check("REQ-SIM-01", "run main completed", False, "==", True, "", None,
+                                                   FAIL, "angle of attack left the envelope")],
+                   status="stopped", reason="run main: stopped at t = 3 s: angle of attack outside")
+    doc["cases"] += [stopped, broken]
+    doc["summary"] = aggregate.summary(doc["cases"])
+    doc["requirements"] = aggregate.requirement_table(doc["cases"], registers.requirements())
+    write_report(doc, out)
+    html = (out / "index.html").read_text(encoding="utf-8")
+    summary = html[html.index('<section id="summary"'):html.index('<section id="what-failed"')]
+    alert = summary[summary.index('class="alert"'):summary.index("</div>", summary.index('class="alert"'))]
+    assert "X-BROKE" in alert and "X-DIVERGE" not in alert and "S5-1" in alert
+    expected = summary[summary.index('class="expected"'):]
+    assert "X-DIVERGE" in expected and reason in expected
+    page = html[html.index('id="case-X-DIVERGE"'):html.index("</article>", html.index('id="case-X-DIVERGE"'))]
+    assert "stopped as expected" in page and "by an expected divergence" in page and 'class="alert"' not in page
+    assert json.loads((out / "results.json").read_text(encoding="utf-8"))["cases"][-2]["status"] == "stopped"
+
+
+def test_checks_read_in_words_with_parameters_collapsed():
+    from f16verify.report import fmt
+    from f16verify.verify.metrics import METRICS
+
+    assert set(METRICS) <= set(fmt.METRIC_WORDS), sorted(set(METRICS) - set(fmt.METRIC_WORDS))
+    ratio = {"comparator": "in", "threshold": [5, 20], "unit": "ratio", "value": 0.725,
+             "details": {"metric": "ratio", "run": None, "params": {
+                 "numerator": {"metric": "max_abs", "run": "hs_1e-2", "window": [1.0, 5.0]},
+                 "denominator": {"metric": "max_abs", "run": "hs_1e-3"}}}}
+    view = fmt.check_view(ratio)
+    assert view["how"].startswith("ratio of two metrics") and (view["value"], view["criterion"]) == ("0.725", "∈ [5, 20]")
+    assert ("numerator", "largest |signal| in the time window (run hs_1e-2, time window [s] [1, 5])") in view["params"]
+    table = {"comparator": "==", "threshold": 0, "unit": "", "value": 1.0, "details": {
+        "metric": "procedure:q1_table_disagreements", "run": None,
+        "disagreements": [["q1", "no_pch", "as_published", "zeros"]],
+        "rows": [{"name": "no_pch", "variant": "as_published", "note": "differs from Table 3: zeros"}]}}
+    view = fmt.check_view(table)
+    assert view["value"] == "1 pole/zero sets outside the matching tolerance" and view["criterion"] == "= 0"
+    assert ("outside the tolerance", "q1/no_pch/as_published/zeros") in view["params"]
+    assert ("no_pch/as_published", "differs from Table 3: zeros") in view["params"]
+
+
+def test_setup_rows_carry_units():
+    from f16verify.report.fmt import DASH, setup_rows
+
+    rows = setup_rows({"duration [s]": 5.0, "loop": "gamma3", "nu": "constant(value=0.0572958) [deg/s^3]",
+                       "commands.q1": "multistep(times=[5.0, 7.0], values=[15.0, 0.0], initial=0.0) [deg/s]",
+                       "commands.nz1": "multistep(times=[2.0], values=[2.0], initial=1.0) [g] (absolute)",
+                       "pch": False})
+    assert rows == [("duration", "5", "s"), ("loop", "gamma3", DASH), ("nu", "constant(value=0.0572958)", "deg/s^3"),
+                    ("commands.q1", "multistep(times=[5.0, 7.0], values=[15.0, 0.0], initial=0.0)",
+                     "deg/s (times in s)"),
+                    ("commands.nz1", "multistep(times=[2.0], values=[2.0], initial=1.0) (absolute)", "g (times in s)"),
+                    ("pch", "no", DASH)]
+
+
+def test_register_entries_are_anchored_and_used_by_is_computed_from_citations(tmp_path):
+    out = tmp_path / "run"
+    doc = _with_unexplained_fail(make_document(out))
+    write_report(doc, out)
+    html = (out / "index.html").read_text(encoding="utf-8")
+    registers_section = html[html.index('<section id="registers"'):html.index('<section id="environment"')]
+    for entry in registers.assumptions() + registers.reconstructions() + registers.inconsistencies():
+        assert f'<tr id="reg-{entry["id"]}">' in registers_section
+    # R-10 is cited in a finding of X-UNEXPL, R-24 listed among the assumptions of T-ACT-1
+    for rid, cid in (("R-10", "X-UNEXPL"), ("R-24", "T-ACT-1")):
+        row = re.search(rf'<tr id="reg-{rid}">.*?</tr>', registers_section, re.S).group(0)
+        assert f'href="#case-{cid}"' in row
+    assert "spec Sec." not in html
+
+
+def test_pdf_document_is_compact(tmp_path):
+    from f16verify.report.html import render_pdf_html
+
+    out = tmp_path / "run"
+    doc = make_document(out)
+    sections = ["Plant", "Actuators", "Inversion", "Stability", "Closed loop", "Beyond", "Envelope"]
+    for k in range(60):  # a suite the size of run-all's, in its seven sections
+        case = _case(f"C-{k:02d}", "simulation", [judge("REQ-SIM-01", "runs", True, "==", True)],
+                     figures=[{"file": "cases/T-ACT-1/elevator.svg", "caption": f"figure {k}"}])
+        case["section"] = sections[k % len(sections)]
+        doc["cases"].append(case)
+    doc["cases"].sort(key=lambda c: c.get("section", ""))
+    doc["summary"] = aggregate.summary(doc["cases"])
+    doc["requirements"] = aggregate.requirement_table(doc["cases"], registers.requirements())
+    text = render_pdf_html(doc, out)
+    assert 3 <= text.count('<section class="page') <= 40
+    assert "<svg" not in text  # figures are referenced by file, drawn once by the PDF renderer
+    # the key figure of a case that does not simply PASS, not of the PASS ones
+    assert text.count('<img src="cases/T-ACT-1/elevator.svg"') == sum(c["verdict"] != PASS and bool(c["figures"])
+                                                                      for c in doc["cases"])
+    assert 'id="what-failed"' in text and 'id="traceability"' in text
+    ids = set(re.findall(r'\bid="([^"]+)"', text))
+    assert not set(re.findall(r'href="#([^"]+)"', text)) - ids
+
+
+def test_report_pdf_is_the_compact_document(tmp_path):
+    pytest.importorskip("weasyprint", exc_type=ImportError)
+    out = tmp_path / "run"
+    doc = make_document(out)
+    paths = write_report(doc, out, pdf=True)
+    assert "pdf" in paths, paths["pdf_message"]
+    assert (out / "report.pdf").read_bytes().startswith(b"%PDF")
+    assert not (out / "index.html").read_text(encoding="utf-8").count("This printed report is the compact one")

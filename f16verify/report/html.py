@@ -8,13 +8,14 @@ the same bytes.
 """
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import jinja2
-from markupsafe import Markup
+from markupsafe import Markup, escape
 
 from .. import registers
 from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, validate
@@ -23,6 +24,8 @@ from .svg import FigureError, load_svg
 
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
+PDF_TEMPLATE = "report-pdf.html.j2"  # the compact printed document
+PDF_STYLESHEET = "report-pdf.css"
 # the order verdicts are listed in, worst first
 VERDICT_ORDER = WORST_FIRST + (NOT_TESTED,)
 # label shown next to the colour, so that a verdict never depends on colour alone
@@ -80,8 +83,101 @@ def _cited(texts: list[str]) -> list[str]:
     return sorted({m for t in texts for m in _REGISTER_ID.findall(t or "")})
 
 
-def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
-    """Everything the template needs, derived from the document (pure apart from reading figures)."""
+def _case_texts(case: Mapping[str, Any]) -> list[str]:
+    """Every text of a case record that may cite a register entry (A-xx, R-xx, I-xx)."""
+    texts = [case.get("title", ""), case.get("purpose", ""), case.get("reason", "")]
+    texts += [str(f) for f in case.get("findings", [])]
+    texts += [str(v) for v in case.get("setup", {}).values()]
+    for c in case.get("checks", []):
+        texts += [c.get("name", ""), c.get("explanation", ""), str(c.get("reference") or "")]
+    for t in case.get("tables", []):
+        texts.append(t.get("title", ""))
+    texts += [f.get("caption", "") for f in case.get("figures", [])]
+    return texts
+
+
+def expected_stop(case: Mapping[str, Any]) -> bool:
+    """Did the case stop as it should (a divergence the case sets out to show)?
+
+    A run that stops although no check of the case judges its stop makes the runner add a
+    FAIL check (``run … completed``); a ``stopped`` case whose verdict is not FAIL therefore
+    had every stop judged by its checks, and the verdict says the stop was the expected result.
+    """
+    return case.get("status") == "stopped" and not case.get("run_failed") and case.get("verdict") != FAIL
+
+
+def status_text(case: Mapping[str, Any]) -> str:
+    """The status shown for a case: ``completed``, ``stopped as expected``, ``stopped`` or ``error``."""
+    return "stopped as expected" if expected_stop(case) else str(case.get("status", ""))
+
+
+_SENTENCE_END = re.compile(r"(?<=[.!?])\s+(?=[A-Z(])")
+ONE_LINE = 260  # characters of a one-line explanation (the full text is on the case's page)
+
+
+def one_line(text: str, limit: int = ONE_LINE) -> str:
+    """The first sentence of ``text``, shortened to ``limit`` characters at a word boundary."""
+    text = " ".join(str(text).split())
+    first = _SENTENCE_END.split(text, maxsplit=1)[0]
+    if len(first) <= limit:
+        return first
+    cut = first[:limit].rsplit(" ", 1)[0].rstrip(",;:")
+    return cut + " …"
+
+
+_ID_TOKEN = re.compile(r"\b[A-Z][A-Z0-9]*-\d+\b")  # A-08, I-12, EXT-09: a strong hint
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]{2,}|\d+(?:\.\d+)?")
+_COMMON = frozenset("the and with without from that this than them every where which into not has have over "
+                    "each for are its per run runs loop step max min real thesis".split())
+
+
+def _words(text: str) -> set[str]:
+    text = text or ""
+    return ({w.lower() for w in _WORD.findall(_ID_TOKEN.sub(" ", text))} - _COMMON) | set(_ID_TOKEN.findall(text))
+
+
+def _sentences(text: str) -> list[str]:
+    return [s for s in _SENTENCE_END.split(" ".join(str(text).split())) if s]
+
+
+def explaining_sentence(check: Mapping[str, Any], findings: list[str]) -> tuple[int, str] | None:
+    """The sentence of the case's findings that best explains ``check``: (index of its finding,
+    the sentence), or None when the case has no finding.
+
+    The score counts the words a sentence shares with the check's name and run (a register or
+    operating-point id such as A-08 counts 3), plus 3 when the sentence quotes the check's value
+    (3 significant digits); ties go to the earlier sentence.
+    """
+    run = (check.get("details") or {}).get("run") or ""
+    key = _words(check.get("name", "") + " " + str(run))
+    value = check.get("value")
+    quoted = format(value, ".3g") if isinstance(value, float) and math.isfinite(value) and value else None
+
+    def score(sentence: str) -> int:
+        common = key & _words(sentence)
+        return (len(common) + 2 * sum(1 for w in common if _ID_TOKEN.fullmatch(w))
+                + (3 if quoted and quoted in sentence else 0))
+    best: tuple[int, int, str] | None = None
+    for i, finding in enumerate(findings):
+        for sentence in _sentences(finding):
+            s = score(sentence)
+            if best is None or s > best[0]:
+                best = (s, i, sentence)
+    return None if best is None else (best[1], best[2])
+
+
+def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) -> dict[str, Any]:
+    """Everything the templates need, derived from the document (pure apart from reading figures).
+
+    Parameters
+    ----------
+    doc
+        The results document.
+    base_dir
+        The folder figure paths are relative to.
+    figures
+        Read and inline the figures (False: only their captions and files are listed).
+    """
     validate(doc)
     cases = doc["cases"]
     case_anchor = _anchors([c["id"] for c in cases], "case")
@@ -98,6 +194,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
         return {"text": text, "anchor": finding_anchor.get(fid) if fid else None, "title": ""}
 
     lookup = registers.lookup()
+    register_anchor = {rid: f"reg-{rid}" for rid, entry in lookup.items() if entry["kind"] != "requirement"}
 
     groups: dict[str, list[Mapping[str, Any]]] = {}
     for r in doc["requirements"]:
@@ -105,47 +202,76 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
     req_counts = {v: sum(r["verdict"] == v for r in doc["requirements"]) for v in VERDICT_ORDER}
 
     case_views = []
-    issues = []  # every DEVIATION and FAIL check, worst first (stable within a verdict)
+    failures = []  # every FAIL and DEVIATION check with its one-line reason, worst first
     for case in cases:
         anchor = case_anchor[case["id"]]
         counts = {v: 0 for v in (PASS, FAIL, DEVIATION, INFO)}
-        for c in case.get("checks", []):
+        findings = [finding_view(case["id"], f) for f in case.get("findings", [])]
+        finding_texts = [f"{f['text']}: {f['title']}" if f["title"] else f["text"] for f in findings]
+        check_views = []
+        for k, c in enumerate(case.get("checks", []), start=1):
             counts[c["verdict"]] = counts.get(c["verdict"], 0) + 1
+            view = {"check": c, "anchor": f"{anchor}-c{k}", "why": None, **fmt.check_view(c)}
             if c["verdict"] in (FAIL, DEVIATION):
-                issues.append({"case": case, "anchor": anchor, "check": c})
+                view["why"] = f"why-{anchor[len('case-'):]}-{k}"
+                if c.get("explanation"):
+                    reason, source = one_line(c["explanation"]), None
+                else:
+                    best = explaining_sentence(c, finding_texts)
+                    reason = one_line(best[1]) if best else ""
+                    source = findings[best[0]] if best else None
+                failures.append({"case": case, "case_anchor": anchor, "view": view, "anchor": view["why"],
+                                 "reason": reason, "finding": source})
+            check_views.append(view)
+        if case.get("verdict") == FAIL and not counts[FAIL]:  # failed by its run status alone (no check fails)
+            failures.append({"case": case, "case_anchor": anchor, "anchor": f"why-{anchor[len('case-'):]}-run",
+                             "reason": case.get("reason", ""), "finding": None,
+                             "view": {"check": {"requirement": (case.get("requirements") or [""])[0],
+                                                "name": "the case's runs", "verdict": FAIL},
+                                      "anchor": anchor, "value": case.get("status", ""), "criterion": "completed"}})
         case_views.append({
-            "case": case, "anchor": anchor, "counts": counts,
-            "figures": _figures(case, base_dir, anchor),
-            "assumptions": [{"id": a, "text": lookup.get(a, {}).get("text", "not in the spec register")}
-                            for a in case.get("assumptions", [])],
-            "findings": [finding_view(case["id"], f) for f in case.get("findings", [])],
+            "case": case, "anchor": anchor, "counts": counts, "checks": check_views,
+            "status": status_text(case), "expected_stop": expected_stop(case),
+            "figures": _figures(case, base_dir, anchor) if figures else
+            [{"file": f["file"], "caption": f.get("caption", ""), "number": k, "svg": None, "error": ""}
+             for k, f in enumerate(case.get("figures", []), start=1)],
+            "setup": fmt.setup_rows(case.get("setup", {})),
+            "registers": [{"id": a, "kind": lookup.get(a, {}).get("kind", ""),
+                           "text": lookup.get(a, {}).get("text", "not in the register")}
+                          for a in sorted(set(case.get("assumptions", [])) | set(_cited(_case_texts(case))))],
+            "findings": findings,
         })
-    issues.sort(key=lambda i: VERDICT_ORDER.index(i["check"]["verdict"]))
+    failures.sort(key=lambda i: VERDICT_ORDER.index(i["view"]["check"]["verdict"]))
+    first_failure: dict[str, str] = {}  # case id / requirement id -> its first row in the table
+    for row in failures:
+        first_failure.setdefault(row["case"]["id"], row["anchor"])
+        first_failure.setdefault(row["view"]["check"]["requirement"], row["anchor"])
 
-    # which cases use each assumption / reconstruction, which texts cite each inconsistency
+    # which cases use or cite each assumption / reconstruction / inconsistency, and which findings
     used_by: dict[str, list[str]] = {}
     for case in cases:
-        for a in case.get("assumptions", []):
-            used_by.setdefault(a, []).append(case["id"])
+        for rid in sorted(set(case.get("assumptions", [])) | set(_cited(_case_texts(case)))):
+            used_by.setdefault(rid, []).append(case["id"])
     cited_by: dict[str, list[str]] = {}
     for f in doc["findings"]:
         for i in _cited([f["id"], f.get("title", ""), f.get("text", "")]):
             cited_by.setdefault(i, []).append(f["id"])
-    for case in cases:
-        for c in case.get("checks", []):
-            for i in _cited([c.get("explanation", "")]):
-                if case["id"] not in cited_by.setdefault(i, []):
-                    cited_by[i].append(case["id"])
+    for rid, cids in used_by.items():
+        if rid.startswith("I-"):
+            cited_by.setdefault(rid, []).extend(c for c in cids if c not in cited_by[rid])
 
     return {
         "doc": doc, "summary": doc["summary"], "tool": doc["tool"], "env": doc["environment"],
         "case_views": case_views, "section_summaries": doc.get("section_summaries") or {},
-        "case_anchor": case_anchor, "req_anchor": req_anchor,
+        "case_anchor": case_anchor, "req_anchor": req_anchor, "register_anchor": register_anchor,
         "finding_anchor": finding_anchor, "groups": groups, "req_counts": req_counts,
-        "not_completed": [c for c in cases if c.get("status") != "completed"],
-        "issues": issues, "lookup": lookup, "used_by": used_by, "cited_by": cited_by,
+        "not_completed": [c for c in cases if c.get("status") != "completed" and not expected_stop(c)],
+        "expected_stops": [c for c in cases if expected_stop(c)],
+        "failures": failures, "first_failure": first_failure,
+        "failed_cases": sorted({r["case"]["id"] for r in failures}, key=[c["id"] for c in cases].index),
+        "lookup": lookup, "used_by": used_by, "cited_by": cited_by,
         "assumptions": registers.assumptions(), "reconstructions": registers.reconstructions(),
-        "inconsistencies": registers.inconsistencies(),
+        "inconsistencies": registers.inconsistencies(), "pole_matching": registers.pole_matching(),
         "verdict_order": VERDICT_ORDER, "check_verdicts": (PASS, FAIL, DEVIATION, INFO),
     }
 
@@ -154,19 +280,59 @@ def _verdict_class(verdict: str) -> str:
     return "v-" + verdict.lower().replace(" ", "-")
 
 
-def _environment(tdir: Path) -> jinja2.Environment:
+_REFERENCE = re.compile(r"\b((?:REQ|EXT)-[A-Z0-9]+(?:-[A-Z0-9]+)*|[AIR]-\d{2})\b")
+_GROUP_NUMBER = re.compile(r"^\d+(?:\.\d+)*\s+")
+_SPEC_SECTION = re.compile(r"\s*\(spec Sec\.[^)]*\)")
+
+
+def _linker(lookup: Mapping[str, Mapping[str, str]], req_ids: set[str]):
+    """A filter that escapes a text and links the register ids in it (REQ-…, A-xx, R-xx, I-xx) to
+    their rows in the report, with the entry's text as tooltip; unknown ids stay plain text."""
+    def link(text: Any) -> Markup:
+        escaped = str(escape("" if text is None else text))
+
+        def sub(m: re.Match) -> str:
+            rid = m.group(1)
+            entry = lookup.get(rid)
+            if entry is None or (entry["kind"] == "requirement" and rid not in req_ids):
+                return rid
+            href = f"#req-{rid}" if entry["kind"] == "requirement" else f"#reg-{rid}"
+            return f'<a class="ref" href="{href}" title="{escape(entry["text"])}">{rid}</a>'
+        return Markup(_REFERENCE.sub(sub, escaped))
+    return link
+
+
+def group_title(group: str) -> str:
+    """A requirement group as shown: without the spec's section number and spec references."""
+    return _SPEC_SECTION.sub("", _GROUP_NUMBER.sub("", group))
+
+
+def _environment(tdir: Path, doc: Mapping[str, Any]) -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(tdir)), autoescape=True, undefined=jinja2.StrictUndefined,
         trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     env.filters.update(
         val=fmt.value, with_unit=fmt.with_unit, criterion=fmt.criterion, seconds=fmt.seconds,
-        vclass=_verdict_class, vsymbol=lambda v: VERDICT_SYMBOL.get(v, "?"))
+        vclass=_verdict_class, vsymbol=lambda v: VERDICT_SYMBOL.get(v, "?"), group_title=group_title,
+        refs=_linker(registers.lookup(), {r["id"] for r in doc["requirements"]}))
     return env
 
 
 def render_html(doc: Mapping[str, Any], base_dir: Path) -> str:
     """The report page for ``doc``; figure paths are resolved against ``base_dir``."""
+    context = build_context(doc, Path(base_dir))
     tdir = template_dir()
-    env = _environment(tdir)
     css = Markup((tdir / STYLESHEET).read_text(encoding="utf-8"))
-    return env.get_template(TEMPLATE).render(css=css, **build_context(doc, Path(base_dir)))
+    return _environment(tdir, doc).get_template(TEMPLATE).render(css=css, compact=False, **context)
+
+
+def render_pdf_html(doc: Mapping[str, Any], base_dir: Path) -> str:
+    """The compact document printed to ``report.pdf``: summary, what failed and why, traceability,
+    and a block per case with its checks that did not pass and, for a case that does not simply
+    PASS, its first (key) figure, read from its file; the complete detail stays in the HTML page.
+    Figure paths stay relative: render with ``base_dir`` as the base URL."""
+    context = build_context(doc, Path(base_dir), figures=False)
+    tdir = template_dir()
+    css = Markup((tdir / STYLESHEET).read_text(encoding="utf-8")
+                 + (tdir / PDF_STYLESHEET).read_text(encoding="utf-8"))
+    return _environment(tdir, doc).get_template(PDF_TEMPLATE).render(css=css, compact=True, **context)

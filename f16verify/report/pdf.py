@@ -59,17 +59,35 @@ def _local_fetcher(weasyprint):
     return fetch
 
 
-def write_pdf(html_path: Path, pdf_path: Path) -> PdfResult:
-    """Render the HTML report ``html_path`` to ``pdf_path`` (A4, print media)."""
+def write_pdf(source: Path | str, pdf_path: Path, base_dir: Path | None = None) -> PdfResult:
+    """Render an HTML report to ``pdf_path`` (A4, print media).
+
+    Parameters
+    ----------
+    source
+        The HTML file, or the HTML text itself (``str``; e.g. the compact document of
+        :func:`f16verify.report.html.render_pdf_html`).
+    pdf_path
+        Where the PDF goes.
+    base_dir
+        The folder relative paths (figures) resolve against; by default the HTML file's folder,
+        or the PDF's folder for HTML text.
+    """
     weasyprint, message = _import_weasyprint()
     if weasyprint is None:
         return PdfResult(False, message)
-    html_path, pdf_path = Path(html_path), Path(pdf_path)
+    pdf_path = Path(pdf_path)
+    if isinstance(source, str):
+        base = Path(base_dir) if base_dir is not None else pdf_path.parent
+        kwargs = {"string": source}
+    else:
+        base = Path(base_dir) if base_dir is not None else Path(source).parent
+        kwargs = {"filename": str(source)}
     start = time.perf_counter()
     logger = logging.getLogger("weasyprint")
     logger.addFilter(_not_svg_noise)
     try:
-        doc = weasyprint.HTML(filename=str(html_path), base_url=str(html_path.parent.resolve()) + "/",
+        doc = weasyprint.HTML(**kwargs, base_url=str(base.resolve()) + "/",
                               url_fetcher=_local_fetcher(weasyprint), media_type="print")
         doc.write_pdf(str(pdf_path))
     except Exception as exc:  # a report must not crash on its optional PDF

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ..schema import dumps, validate
-from .html import render_html
+from .html import render_html, render_pdf_html
 from .junit import write_junit
 from .pdf import write_pdf
 
@@ -54,7 +54,8 @@ def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_p
     out["html"] = out_dir / HTML
     if pdf:
         phase(PDF)
-        result = write_pdf(out_dir / HTML, out_dir / PDF)
+        # the compact document (summary, failures, traceability, a block per case), not the full page
+        result = write_pdf(render_pdf_html(doc, out_dir), out_dir / PDF, base_dir=out_dir)
         if result:
             out["pdf"] = out_dir / PDF
         else:
