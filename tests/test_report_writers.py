@@ -490,7 +490,8 @@ def test_checks_read_in_words_with_parameters_collapsed():
         "disagreements": [["q1", "no_pch", "as_published", "zeros"]],
         "rows": [{"name": "no_pch", "variant": "as_published", "note": "differs from Table 3: zeros"}]}}
     view = fmt.check_view(table)
-    assert view["value"] == "1 pole/zero sets outside the matching tolerance" and view["criterion"] == "= 0"
+    assert view["value"] == "1 pole/zero set outside the matching tolerance" and view["criterion"] == "= 0"
+    assert fmt.check_view({**table, "value": 2.0})["value"] == "2 pole/zero sets outside the matching tolerance"
     assert ("outside the tolerance", "q1/no_pch/as_published/zeros") in view["params"]
     assert ("no_pch/as_published", "differs from Table 3: zeros") in view["params"]
 

@@ -142,6 +142,17 @@ COUNT_NOUNS = (
     ("unstable_situations", "unstable situations"),
     ("_mismatches", "mismatches"),
 )
+_SINGULAR = {"pole/zero sets": "pole/zero set", "poles": "pole", "situations": "situation", "mismatches": "mismatch"}
+
+
+def _count_text(n: Any, noun: str) -> str:
+    """``1 pole/zero set outside …``, ``2 pole/zero sets outside …``."""
+    if n == 1:
+        for plural, singular in _SINGULAR.items():
+            if plural in noun:
+                noun = noun.replace(plural, singular, 1)
+                break
+    return f"{value(n)} {noun}"
 
 
 def metric_words(metric: Any) -> str:
@@ -197,9 +208,10 @@ def check_view(check: Mapping[str, Any]) -> dict[str, Any]:
     noun = counted(details)
     unit = check.get("unit", "")
     unit = "" if unit in PLAIN_UNITS else unit
-    shown = value(check.get("value")) if noun else with_unit(check.get("value"), unit)
-    if noun:
-        shown = f"{shown} {noun}"
+    v = check.get("value")
+    if noun and isinstance(v, float) and v.is_integer():
+        v = int(v)
+    shown = _count_text(v, noun) if noun else with_unit(v, unit)
     return {"how": metric_words(details.get("metric")), "params": detail_items(details), "value": shown,
             "criterion": criterion(check.get("comparator", ""), check.get("threshold"), "" if noun else unit),
             "counts": noun}

@@ -201,6 +201,9 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
         groups.setdefault(r.get("group") or lookup.get(r["id"], {}).get("group", "Other"), []).append(r)
     req_counts = {v: sum(r["verdict"] == v for r in doc["requirements"]) for v in VERDICT_ORDER}
 
+    # the register entries a case uses or cites: its assumptions, its texts, the claims of its requirements
+    cites = {c["id"]: set(_cited(_case_texts(c) + [lookup.get(r, {}).get("claim", "") for r in c.get("requirements", [])]))
+             for c in cases}
     case_views = []
     failures = []  # every FAIL and DEVIATION check with its one-line reason, worst first
     for case in cases:
@@ -211,7 +214,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
         check_views = []
         for k, c in enumerate(case.get("checks", []), start=1):
             counts[c["verdict"]] = counts.get(c["verdict"], 0) + 1
-            view = {"check": c, "anchor": f"{anchor}-c{k}", "why": None, **fmt.check_view(c)}
+            view = {"check": c, "anchor": f"{anchor}-c{k}", "why": None, "reason": "", **fmt.check_view(c)}
             if c["verdict"] in (FAIL, DEVIATION):
                 view["why"] = f"why-{anchor[len('case-'):]}-{k}"
                 if c.get("explanation"):
@@ -220,6 +223,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
                     best = explaining_sentence(c, finding_texts)
                     reason = one_line(best[1]) if best else ""
                     source = findings[best[0]] if best else None
+                view["reason"] = "" if c.get("explanation") else reason
                 failures.append({"case": case, "case_anchor": anchor, "view": view, "anchor": view["why"],
                                  "reason": reason, "finding": source})
             check_views.append(view)
@@ -238,7 +242,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
             "setup": fmt.setup_rows(case.get("setup", {})),
             "registers": [{"id": a, "kind": lookup.get(a, {}).get("kind", ""),
                            "text": lookup.get(a, {}).get("text", "not in the register")}
-                          for a in sorted(set(case.get("assumptions", [])) | set(_cited(_case_texts(case))))],
+                          for a in sorted(set(case.get("assumptions", [])) | cites[case["id"]])],
             "findings": findings,
         })
     failures.sort(key=lambda i: VERDICT_ORDER.index(i["view"]["check"]["verdict"]))
@@ -250,7 +254,7 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
     # which cases use or cite each assumption / reconstruction / inconsistency, and which findings
     used_by: dict[str, list[str]] = {}
     for case in cases:
-        for rid in sorted(set(case.get("assumptions", [])) | set(_cited(_case_texts(case)))):
+        for rid in sorted(set(case.get("assumptions", [])) | cites[case["id"]]):
             used_by.setdefault(rid, []).append(case["id"])
     cited_by: dict[str, list[str]] = {}
     for f in doc["findings"]:
