@@ -3,6 +3,7 @@
 Floats get 6 significant digits (``%.6g``: 288.15, 5.25588, 1.28, 7e-16), NaN and
 infinities are spelled out, booleans read yes/no, ``None`` is an em dash, long lists are
 shortened with a count of what was left out (the full values stay in ``results.json``).
+:func:`check_view` and :func:`setup_rows` say what a check computes and which unit a setup entry has.
 """
 from __future__ import annotations
 

@@ -2,7 +2,9 @@
 
 The Jinja template and its style sheet live in the repository's top-level ``templates/``
 folder; an installed package finds them in ``f16verify/report/_templates/`` (see
-:func:`template_dir`). Figures are inlined as SVG, CSS is inlined, nothing is fetched.
+:func:`template_dir`). Figures are inlined as SVG, CSS is inlined, nothing is fetched.  :func:`render_pdf_html` renders the
+compact document printed to ``report.pdf`` (``report-pdf.html.j2``), which refers to the figure files
+instead of inlining them.
 The output depends on the document and the figure files only, so the same input gives
 the same bytes.
 """
@@ -202,7 +204,8 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
     req_counts = {v: sum(r["verdict"] == v for r in doc["requirements"]) for v in VERDICT_ORDER}
 
     # the register entries a case uses or cites: its assumptions, its texts, the claims of its requirements
-    cites = {c["id"]: set(_cited(_case_texts(c) + [lookup.get(r, {}).get("claim", "") for r in c.get("requirements", [])]))
+    cites = {c["id"]: set(_cited(_case_texts(c) + [lookup.get(r, {}).get("claim", "")
+                                                   for r in c.get("requirements", [])]))
              for c in cases}
     case_views = []
     failures = []  # every FAIL and DEVIATION check with its one-line reason, worst first
