@@ -31,6 +31,8 @@ REQUIRED_KEYS = ("schema", "tool", "environment", "started", "wall_time_s", "sum
 CASE_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "status": str, "verdict": str, "checks": list,
              "figures": list, "tables": list, "setup": dict, "requirements": list, "thesis_refs": list,
              "findings": list}
+#: the keys of an entry of a case's ``timeseries_files`` (a key of documents written since it existed)
+TIMESERIES_KEYS = {"run": str, "file": str, "rows": int, "samples": int, "decimated": bool, "step": int}
 #: the keys of a check record a reader relies on, with their types
 CHECK_KEYS = {"requirement": str, "name": str, "verdict": str, "comparator": str, "unit": str}
 
@@ -104,7 +106,8 @@ def validate(doc: Mapping[str, Any]) -> None:
     ------
     ValueError
         Naming the first problem: not an object, another schema, a missing top-level key, a
-        case or check record without a key of :data:`CASE_KEYS` / :data:`CHECK_KEYS`, with a
+        case or check record without a key of :data:`CASE_KEYS` / :data:`CHECK_KEYS`, a
+        ``timeseries_files`` entry (where present) without a key of :data:`TIMESERIES_KEYS`, with a
         value of another type or with an unknown verdict or status.
     """
     if not isinstance(doc, Mapping):
@@ -121,6 +124,11 @@ def validate(doc: Mapping[str, Any]) -> None:
         _validate_record(case, CASE_KEYS, where)
         if case["verdict"] not in VERDICTS or case["status"] not in CASE_STATUSES:
             raise ValueError(f"{where}: unknown verdict {case['verdict']!r} or status {case['status']!r}")
+        files = case.get("timeseries_files", [])
+        if not isinstance(files, list):
+            raise ValueError(f"{where}.timeseries_files is not a list")
+        for j, entry in enumerate(files):
+            _validate_record(entry, TIMESERIES_KEYS, f"{where}.timeseries_files[{j}]")
         for j, check in enumerate(case["checks"]):
             _validate_record(check, CHECK_KEYS, f"{where}.checks[{j}]")
             if check["verdict"] not in VERDICTS:

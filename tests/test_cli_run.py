@@ -46,7 +46,15 @@ def test_run_writes_consistent_outputs(small_run):
         assert cid in html
     for req in doc["requirements"]:
         assert req["id"] in html
-    assert (out / "cases" / "T-ACT-2" / "timeseries.csv").is_file()
+    for case in doc["cases"]:  # every run's time series is a file, linked from its case
+        for t in case["timeseries_files"]:
+            assert (out / t["file"]).is_file() and f'href="{t["file"]}"' in html
+    assert [t["file"] for t in doc["cases"][1]["timeseries_files"]] == ["cases/T-ACT-2/run-engine.csv.gz", "cases/T-ACT-2/run-elevator.csv.gz"]
+    # the figures are stored once, inside the page: no SVG files beside it
+    assert not list(out.rglob("*.svg"))
+    for case in doc["cases"]:
+        for f in case["figures"]:
+            assert f["file"] == "index.html" and f'data-figure="{case["id"]}/{f["name"]}"' in html
     assert 'src="http' not in html
 
 
@@ -135,8 +143,12 @@ def test_two_runs_identical_apart_from_timestamps(small_run, tmp_path):
     a = json.loads((out / "results.json").read_text())
     b = json.loads((tmp_path / "again" / "results.json").read_text())
     assert _strip_times(a) == _strip_times(b)
-    for name in ("T-ACT-2/timeseries.csv", "TAB-04/region_V1.svg"):
-        assert (out / "cases" / name).read_bytes() == (tmp_path / "again" / "cases" / name).read_bytes()
+    assert (out / "cases/T-ACT-2/run-engine.csv.gz").read_bytes() == \
+        (tmp_path / "again" / "cases/T-ACT-2/run-engine.csv.gz").read_bytes()
+    from f16verify.report.svg import inline_figures
+
+    figures = inline_figures((out / "index.html").read_text())
+    assert "TAB-04/region_V1" in figures and figures == inline_figures((tmp_path / "again" / "index.html").read_text())
 
 
 def test_console_script_usage_errors_are_one_line():
@@ -217,10 +229,10 @@ def test_a_case_the_runner_cannot_handle_is_an_error_line_and_a_failed_record(tm
 
     real = suite.run_case
 
-    def run_case(case, out):
+    def run_case(case, out, *args):
         if case.id == "T-ACT-2":
             raise MemoryError("out of memory")
-        return real(case, out)
+        return real(case, out, *args)
 
     monkeypatch.setattr(suite, "run_case", run_case)
     code, text = invoke("run", "PLT-ATM", "T-ACT-2", "--out", str(tmp_path / "o"))

@@ -103,11 +103,13 @@ def test_signal_names_and_csv(tmp_path):
                  "dth_cmd", "gamma1.cmd", "gamma1.rm", "gamma1.nu_rm", "gamma1.nu", "gamma1.nu_hedge",
                  "alpha2.rm", "alpha2.rm_d1", "alpha2.rm_d2", "V1.nu"):
         assert name in r, name
-    path = r.to_csv(tmp_path / "ts.csv")
+    path, rows = r.to_csv(tmp_path / "ts.csv")
     header = path.read_text().splitlines()[0].split(",")
-    assert header == r.columns
+    assert header == [f"{c} [{r.unit(c)}]" for c in r.columns] and rows == r.t.size
+    assert {"alpha [rad]", "q [rad/s]", "gamma1.cmd [rad]", "gamma1.nu [rad/s]", "alpha2.nu [rad/s^2]",
+            "alpha2.rm_d2 [rad/s^2]", "V1.nu [m/s^2]", "nz [g]", "dth_dot [1/s]"} <= set(header)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
-    np.testing.assert_array_equal(data[:, header.index("alpha")], r["alpha"])
+    np.testing.assert_array_equal(data[:, header.index("alpha [rad]")], r["alpha"])  # 17 digits: exact
 
 
 def test_deterministic_and_substeps():

@@ -13,7 +13,9 @@ import numpy as np
 from ..errors import UsageError
 from .parameter_space import RegionMap
 
-_STYLE = {"rrb": ("tab:blue", "RRB"), "crb": ("tab:red", "CRB"), "irb": ("tab:green", "IRB")}
+_STYLE = {"rrb": ("tab:blue", "RRB: real root boundary (a real pole on the Γ boundary)"),
+          "crb": ("tab:red", "CRB: complex root boundary (a complex pair on the Γ boundary)"),
+          "irb": ("tab:green", "IRB: infinite root boundary (a pole through infinity)")}
 
 
 def _tex(name: str) -> str:
@@ -26,11 +28,18 @@ def plot_region(region: RegionMap, title: str | None = None):
     where they delimit the admissible set, dotted elsewhere), the design point and its margin."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(6.4, 4.8))
+    from matplotlib.patches import Patch
+
+    # 12 in wide (the report's column, shown 1:1), the legend in a fixed column right of the axes:
+    # it never hides the design point or a boundary, and no position search is needed
+    fig = Figure(figsize=(12.0, 5.6))
+    fig.subplots_adjust(left=0.07, right=0.56, top=0.9, bottom=0.11)
     ax = fig.add_subplot(1, 1, 1)
     xs, ys = region.grid
+    handles = []
     if np.any(region.mask):
         ax.contourf(xs, ys, region.mask.astype(float), levels=[0.5, 1.5], colors=["0.78"])
+        handles.append(Patch(facecolor="0.78", label="grey fill: Γ-admissible gains (every closed-loop pole in Γ)"))
     seen = set()
     for c in region.curves:
         color, name = _STYLE[c.kind]
@@ -40,22 +49,31 @@ def plot_region(region: RegionMap, title: str | None = None):
         label = None if c.kind in seen or not np.any(c.active) else name
         if label:
             seen.add(c.kind)
-        ax.plot(active[:, 0], active[:, 1], lw=1.8, color=color, label=label)
+        line = ax.plot(active[:, 0], active[:, 1], lw=1.8, color=color, label=label)[0]
+        if label:
+            handles.append(line)
+    if seen:
+        from matplotlib.lines import Line2D
+
+        handles.append(Line2D([], [], ls=":", lw=0.8, color="0.4",
+                              label="dotted: the same boundary where it does not delimit the region"))
     d = region.design_point
     margin = f", margin {region.margin:.3g}" if np.isfinite(region.margin) else ""
-    ax.plot([d[0]], [d[1]], marker="o", ms=6, color="black", ls="none",
-            label=f"design point ({region.params[0]} = {d[0]:g}, {region.params[1]} = {d[1]:g}){margin}")
+    handles.append(ax.plot([d[0]], [d[1]], marker="o", ms=6, color="black", ls="none", zorder=5,
+                           label=f"design point ({region.params[0]} = {d[0]:g}, "
+                                 f"{region.params[1]} = {d[1]:g}){margin}")[0])
     if region.nearest[1] is not None:
         n = region.nearest[1]
-        ax.plot([d[0], n[0]], [d[1], n[1]], color="black", lw=0.8, ls="--")
+        handles.append(ax.plot([d[0], n[0]], [d[1], n[1]], color="black", lw=0.8, ls="--",
+                               label="margin: distance to the nearest boundary point")[0])
     ax.set_xlim(*region.window[0])
     ax.set_ylim(*region.window[1])
     ax.set_xlabel(_tex(region.params[0]))
     ax.set_ylabel(_tex(region.params[1]))
     ax.grid(True, lw=0.3, alpha=0.5)
-    ax.set_title(title or f"Γ-admissible region (Γ: {region.boundary})", fontsize=10)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
+    ax.set_title(title or f"Γ-admissible region (Γ: {region.boundary})", fontsize=10, loc="left")
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=9,
+              frameon=False)
     return fig
 
 
@@ -140,7 +158,7 @@ def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0
     unstable = mask(lambda p: p.trimmed and not p.stable and not p.slowly_unstable)
     slow = mask(lambda p: p.trimmed and bool(p.slowly_unstable))
     outside = mask(lambda p: p.trimmed and p.stable and not p.gamma_compliant)  # unstable ones are marked already
-    fig = Figure(figsize=(11.0, 4.6))
+    fig = Figure(figsize=(12.0, 5.0))  # the report's column width, shown 1:1
     axes = fig.subplots(1, 2)
     fields = [("least_damping", "least damping ratio of the real loop", "RdBu", TwoSlopeNorm(0.0, -1.0, 1.0)),
               ("disk_margin", "disk margin at the elevator command", "viridis", None)]
@@ -169,7 +187,7 @@ def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0
         ax.set_xlabel("true airspeed V [m/s]")
         ax.set_ylabel("altitude h [km]")
         ax.grid(False)
-        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8, frameon=False)
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8.5, frameon=False)
     regions = ", ".join(f"{k}: Γ {r}" for k, r in emap.regions.items())
     fig.suptitle(title or f"Real closed loop {' + '.join(emap.loops)} over the envelope ({regions})", fontsize=10)
     fig.tight_layout()

@@ -72,7 +72,7 @@ def _quiet() -> bool:
     return bool(os.environ.get("CI")) or not sys.stdout.isatty()
 
 
-def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None:
+def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None, full_timeseries: bool = False) -> None:
     """Run cases, write the report, print the summary and exit with 0 (all pass), 1 (a FAIL) or 2."""
     import datetime as dt
     import time
@@ -86,7 +86,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
         def progress(rec, done, total):
             typer.echo(f"[{done}/{total}] {rec['id']:<14} {rec['verdict']:<9} {rec.get('wall_time_s', 0):6.2f} s"
                        + (f"  ({rec['reason']})" if rec.get("reason") else ""))
-        records, errors = run_cases(paths, out, jobs, progress, member)
+        records, errors = run_cases(paths, out, jobs, progress, member, full_timeseries)
     else:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -95,7 +95,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
 
             def progress(rec, done, total):
                 bar.update(task, completed=done, description=f"{rec['id']} {rec['verdict']}")
-            records, errors = run_cases(paths, out, jobs, progress, member)
+            records, errors = run_cases(paths, out, jobs, progress, member, full_timeseries)
     if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)
@@ -137,7 +137,10 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
                                              help="fly campaign member K of the case's [uncertainty] instead"),
         seed: int = typer.Option(0, "--seed", min=0, help="the campaign's seed (with --member)"),
         params: Optional[str] = typer.Option(None, "--params", help="fly the case with these [uncertainty] values, "
-                                                                    "NAME=VALUE,... (e.g. a reported worst case)")) -> None:
+                                                                    "NAME=VALUE,... (e.g. a reported worst case)"),
+        full_timeseries: bool = typer.Option(False, "--full-timeseries",
+                                             help="write every sample of every run (default: a few hundred rows "
+                                                  "per run, evenly decimated)")) -> None:
     """Run the given cases (or one campaign member of each) and write their report."""
     from ..verify.cases import load_case, resolve
 
@@ -157,14 +160,17 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
     except F16VerifyError as exc:
         fail(str(exc))
     which = None if member is None else (seed, member)
-    _run_and_report(paths, out, pdf, jobs, which if params is None else ("values", params))
+    _run_and_report(paths, out, pdf, jobs, which if params is None else ("values", params), full_timeseries)
 
 
 @app.command("run-all")
 def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder"),
             pdf: bool = typer.Option(True, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
             jobs: int = typer.Option(0, min=0, help="parallel worker processes (0: up to 2)"),
-            folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
+            folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)"),
+            full_timeseries: bool = typer.Option(False, "--full-timeseries",
+                                                 help="write every sample of every run (default: a few hundred rows "
+                                                      "per run, evenly decimated)")) -> None:
     """Run every verification case and write the HTML/PDF/JUnit/JSON report."""
     from ..verify.cases import discover
     from ..verify.suite import default_jobs
@@ -172,7 +178,7 @@ def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder
     paths = discover(folder)
     if not paths:
         fail(f"no case files (*.toml) in {folder or 'the shipped cases/ folder'}")
-    _run_and_report(paths, out, pdf, jobs or default_jobs())
+    _run_and_report(paths, out, pdf, jobs or default_jobs(), full_timeseries=full_timeseries)
 
 
 @app.command()

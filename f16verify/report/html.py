@@ -19,7 +19,7 @@ from markupsafe import Markup
 from .. import registers
 from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, validate
 from . import fmt
-from .svg import FigureError, load_svg
+from .svg import FigureError, clean_svg, figure_key, load_svg, mark
 
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
@@ -27,6 +27,7 @@ STYLESHEET = "report.css"
 VERDICT_ORDER = WORST_FIRST + (NOT_TESTED,)
 # label shown next to the colour, so that a verdict never depends on colour alone
 VERDICT_SYMBOL = {PASS: "✓", FAIL: "✗", DEVIATION: "▲", INFO: "●", NOT_TESTED: "○"}
+PAGE = "index.html"  # the report page, which holds the figures of the current documents
 _REGISTER_ID = re.compile(r"\b([AIR]-\d{2})\b")
 
 
@@ -64,24 +65,48 @@ def _anchors(ids: list[str], prefix: str) -> dict[str, str]:
     return out
 
 
-def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str) -> list[dict[str, Any]]:
+def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str,
+             svgs: Mapping[str, str]) -> list[dict[str, Any]]:
+    """The case's figures for the template: SVG text from ``svgs`` (by :func:`.svg.figure_key`), or,
+    in a document written before the figures lived in the page, from the SVG file it names."""
     figs = []
     for k, f in enumerate(case.get("figures", []), start=1):
-        item = {"file": f["file"], "caption": f.get("caption", ""), "number": k, "svg": None, "error": ""}
+        item = {"file": "" if f["file"] == PAGE else f["file"], "caption": f.get("caption", ""), "number": k,
+                "svg": None, "error": ""}
+        key = figure_key(case["id"], f["name"]) if "name" in f else None
         try:
-            item["svg"] = Markup(load_svg(base_dir, f["file"], f"{anchor}-f{k}"))
+            if key is not None and key in svgs:
+                svg = clean_svg(svgs[key], f"{anchor}-f{k}")
+            elif f["file"].lower().endswith(".svg"):
+                svg = load_svg(base_dir, f["file"], f"{anchor}-f{k}")
+            else:
+                raise FigureError(f"figure {key} not found (it is kept inside the report's {f['file']})")
+            item["svg"] = Markup(mark(svg, key) if key is not None else svg)
         except FigureError as exc:
             item["error"] = str(exc)
         figs.append(item)
     return figs
 
 
+def _timeseries(case: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The case's time-series files for the template: ``{run, file, rows, samples, decimated, step}``
+    per run (a document without ``timeseries_files``: its one ``timeseries`` file, sizes unknown)."""
+    if case.get("timeseries_files"):
+        return [dict(t) for t in case["timeseries_files"]]
+    if case.get("timeseries"):
+        return [{"run": "", "file": case["timeseries"], "rows": None, "samples": None, "decimated": False,
+                 "step": 1}]
+    return []
+
+
 def _cited(texts: list[str]) -> list[str]:
     return sorted({m for t in texts for m in _REGISTER_ID.findall(t or "")})
 
 
-def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
-    """Everything the template needs, derived from the document (pure apart from reading figures)."""
+def build_context(doc: Mapping[str, Any], base_dir: Path,
+                  svgs: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """Everything the template needs, derived from the document and the figures' SVG text ``svgs``
+    (key :func:`.svg.figure_key`; pure apart from reading the figure files of older documents)."""
     validate(doc)
     cases = doc["cases"]
     case_anchor = _anchors([c["id"] for c in cases], "case")
@@ -115,7 +140,8 @@ def build_context(doc: Mapping[str, Any], base_dir: Path) -> dict[str, Any]:
                 issues.append({"case": case, "anchor": anchor, "check": c})
         case_views.append({
             "case": case, "anchor": anchor, "counts": counts,
-            "figures": _figures(case, base_dir, anchor),
+            "figures": _figures(case, base_dir, anchor, svgs or {}),
+            "timeseries": _timeseries(case),
             "assumptions": [{"id": a, "text": lookup.get(a, {}).get("text", "not in the spec register")}
                             for a in case.get("assumptions", [])],
             "findings": [finding_view(case["id"], f) for f in case.get("findings", [])],
@@ -164,9 +190,10 @@ def _environment(tdir: Path) -> jinja2.Environment:
     return env
 
 
-def render_html(doc: Mapping[str, Any], base_dir: Path) -> str:
-    """The report page for ``doc``; figure paths are resolved against ``base_dir``."""
+def render_html(doc: Mapping[str, Any], base_dir: Path, svgs: Mapping[str, str] | None = None) -> str:
+    """The report page for ``doc`` with the figures ``svgs`` inlined (see :func:`build_context`);
+    figure files of older documents are resolved against ``base_dir``."""
     tdir = template_dir()
     env = _environment(tdir)
     css = Markup((tdir / STYLESHEET).read_text(encoding="utf-8"))
-    return env.get_template(TEMPLATE).render(css=css, **build_context(doc, Path(base_dir)))
+    return env.get_template(TEMPLATE).render(css=css, **build_context(doc, Path(base_dir), svgs))

@@ -6,11 +6,18 @@ prolog, doctype, comments, ``<metadata>`` (matplotlib puts a creation date there
 figures can share one page without their clip-path ids colliding. Figures that reference anything outside
 themselves (``href``/``src`` other than ``#fragment`` or ``data:``) are refused, so the
 report stays self-contained.
+
+The report page is the one stored copy of the figures of a run: each inline figure's root
+element carries ``data-figure="<case id>/<figure name>"`` (:func:`mark`), by which
+:func:`inline_figures` reads them back when the report is re-rendered from results.json.
 """
 from __future__ import annotations
 
 import re
+from html import unescape
 from pathlib import Path
+
+from markupsafe import escape
 
 _DROP = [
     re.compile(r"<\?xml.*?\?>", re.S),
@@ -19,7 +26,14 @@ _DROP = [
     re.compile(r"<metadata\b.*?</metadata>", re.S),
     re.compile(r"<script\b.*?</script>", re.S | re.I),
 ]
-_ID = re.compile(r'\bid="([^"]+)"')
+_ID = re.compile(r'\sid="([^"]+)"')
+_REFERENCE = re.compile(r'(?:url\(#|href="#)([^")]+)')
+_BETWEEN_TAGS = re.compile(r">\s+<")
+_GEOMETRY = re.compile(r'\b(d|x|y|x1|x2|y1|y2|width|height|transform|points)="([^"]*)"')
+_LONG_DECIMAL = re.compile(r"(-?\d+\.\d)\d+")
+_PATH_TOKEN = re.compile(r"[A-Za-z]|[^A-Za-z\s,]+")
+_SPACES = re.compile(r"\s+")
+_MARKED = re.compile(r'<svg data-figure="([^"]*)"(.*?</svg>)', re.S)
 _EXTERNAL = re.compile(r'\b(?:href|src)\s*=\s*["\'](?!#|data:)', re.I)
 
 
@@ -27,17 +41,64 @@ class FigureError(ValueError):
     """A figure file that cannot be inlined (missing, outside the report folder, not SVG)."""
 
 
+def _relative(tokens: list[str]) -> str | None:
+    """``M x y L x y ...`` (one polyline, the bulk of a figure) as ``M x y l dx dy ...``: the steps
+    between the (1-decimal) points, exact to the decimal; None for any other path."""
+    if len(tokens) < 6 or tokens[0] != "M" or any(t.isalpha() and t != "L" for t in tokens[1:]):
+        return None
+    nums = [t for t in tokens[1:] if not t.isalpha()]
+    if len(nums) % 2 or len(nums) + sum(t.isalpha() for t in tokens[1:]) != len(tokens) - 1:
+        return None
+    try:
+        tenths = [round(float(v) * 10) for v in nums]
+    except ValueError:
+        return None
+    steps = [f"{(b - a) / 10:g}" for a, b in zip(tenths[:-2], tenths[2:])]
+    return f"M {nums[0]} {nums[1]} l " + " ".join(steps)
+
+
+def _short_path(d: str) -> str:
+    """Path data in fewer characters: a polyline in relative steps (:func:`_relative`), else without
+    the ``L`` that repeats after ``M`` or ``L`` (implicit in SVG path syntax)."""
+    tokens = _PATH_TOKEN.findall(d)
+    relative = _relative(tokens)
+    if relative is not None:
+        return relative
+    out, last = [], ""
+    for tok in tokens:
+        if tok.isalpha():
+            if tok == "L" and last in ("M", "L"):
+                continue
+            last = tok
+        out.append(tok)
+    return " ".join(out)
+
+
+def _geometry(m: re.Match) -> str:
+    value = _SPACES.sub(" ", _LONG_DECIMAL.sub(r"\1", m.group(2))).strip()
+    return f'{m.group(1)}="' + (_short_path(value) if m.group(1) == "d" else value) + '"'
+
+
+def compact(text: str) -> str:
+    """``text`` without the whitespace between tags, with the coordinates of its geometry attributes
+    cut to 1 decimal (1/10 pt, a seventh of a pixel) and its polylines in relative steps;
+    idempotent, so a page read back and re-rendered stays the same."""
+    return _GEOMETRY.sub(_geometry, _BETWEEN_TAGS.sub("><", text))
+
+
 def clean_svg(text: str, prefix: str) -> str:
     """The ``<svg>`` element of ``text`` with ids prefixed by ``prefix`` (see module doc)."""
     for pattern in _DROP:
         text = pattern.sub("", text)
-    text = text.strip()
+    text = compact(text.strip())
     if not text.startswith("<svg"):
         raise FigureError("not an SVG document (no <svg> root element)")
     if _EXTERNAL.search(text):
         raise FigureError("the SVG references external resources")
     # ids are renumbered in order of definition: unique per figure, and independent of the
     # random salt matplotlib hashes into its clip-path ids
+    referenced = set(_REFERENCE.findall(text))
+    text = _ID.sub(lambda m: m.group(0) if m.group(1) in referenced else "", text)  # matplotlib names every group
     ids: dict[str, str] = {}
     for i in _ID.findall(text):
         ids.setdefault(i, f"{prefix}-{len(ids) + 1}")
@@ -63,3 +124,20 @@ def load_svg(base_dir: Path, rel_path: str, prefix: str) -> str:
     except (OSError, UnicodeDecodeError) as exc:
         raise FigureError(f"figure file {rel_path!r} cannot be read: {exc}") from None
     return clean_svg(text, prefix)
+
+
+def figure_key(case_id: str, name: str) -> str:
+    """The key of a case's figure in the page and in :func:`inline_figures`: ``<case id>/<name>``."""
+    return f"{case_id}/{name}"
+
+
+def mark(svg: str, key: str) -> str:
+    """A cleaned ``<svg>`` element with ``data-figure="key"`` as the root's first attribute."""
+    if not svg.startswith("<svg"):
+        raise FigureError("not an SVG element")
+    return f'<svg data-figure="{escape(key)}"' + svg[len("<svg"):]
+
+
+def inline_figures(page: str) -> dict[str, str]:
+    """The figures :func:`mark` put into a report page: key -> ``<svg>`` element (without the mark)."""
+    return {unescape(m.group(1)): "<svg" + m.group(2) for m in _MARKED.finditer(page)}

@@ -2,7 +2,9 @@
 
 Every writer works from the JSON round trip of the document, so a later
 ``f16verify report results.json`` (:func:`rerender`) reproduces index.html and junit.xml
-byte for byte.
+byte for byte.  The figures arrive as SVG text in the case records (``figures[].svg``); they
+are taken out of the document (:func:`split_figures`) and stored once, inline in index.html,
+from which :func:`rerender` reads them back.
 """
 from __future__ import annotations
 
@@ -16,18 +18,41 @@ from ..schema import dumps, validate
 from .html import render_html
 from .junit import write_junit
 from .pdf import write_pdf
+from .svg import figure_key, inline_figures
 
 RESULTS, JUNIT, HTML, PDF = "results.json", "junit.xml", "index.html", "report.pdf"
 
 
 def referenced_files(doc: Mapping[str, Any]) -> list[str]:
-    """Relative paths of the figure and time-series files the document refers to (sorted, unique)."""
+    """Relative paths of the time-series files (and, in older documents, the figure files) the
+    document refers to (sorted, unique; figures kept inside index.html are not files of their own)."""
     files = set()
     for case in doc.get("cases", []):
-        files.update(f["file"] for f in case.get("figures", []))
+        files.update(f["file"] for f in case.get("figures", []) if f["file"] != HTML)
         if case.get("timeseries"):
             files.add(case["timeseries"])
+        files.update(t["file"] for t in case.get("timeseries_files", []))
     return sorted(files)
+
+
+def split_figures(doc: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, str]]:
+    """The document without the figures' SVG text, and that text by :func:`.svg.figure_key`.
+
+    ``doc`` is not changed; a figure record without ``svg`` (a document read back from its
+    results.json) contributes nothing.
+    """
+    svgs: dict[str, str] = {}
+    cases = []
+    for case in doc.get("cases", []):
+        figures = []
+        for f in case.get("figures", []):
+            f = dict(f)
+            svg = f.pop("svg", None)
+            if svg is not None:
+                svgs[figure_key(case["id"], f["name"])] = svg
+            figures.append(f)
+        cases.append({**case, "figures": figures})
+    return {**doc, "cases": cases}, svgs
 
 
 def _case_files(doc: Mapping[str, Any], src: Path) -> list[str]:
@@ -40,14 +65,15 @@ def _case_files(doc: Mapping[str, Any], src: Path) -> list[str]:
     return files
 
 
-def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool) -> dict[str, Path | str]:
+def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool,
+            svgs: Mapping[str, str]) -> dict[str, Path | str]:
     out: dict[str, Path | str] = {"json": out_dir / RESULTS}
     if not (pdf or keep_old_pdf):
         # a report.pdf of an earlier run next to new results would contradict them
         (out_dir / PDF).unlink(missing_ok=True)
     (out_dir / RESULTS).write_text(text, encoding="utf-8")
     out["junit"] = write_junit(doc, out_dir / JUNIT)
-    (out_dir / HTML).write_text(render_html(doc, out_dir), encoding="utf-8")
+    (out_dir / HTML).write_text(render_html(doc, out_dir, svgs), encoding="utf-8")
     out["html"] = out_dir / HTML
     if pdf:
         result = write_pdf(out_dir / HTML, out_dir / PDF)
@@ -68,31 +94,36 @@ def write_report(doc: Mapping[str, Any], out_dir: Path, pdf: bool = False) -> di
     """
     out_dir = Path(out_dir)
     validate(doc)
+    doc, svgs = split_figures(doc)
     out_dir.mkdir(parents=True, exist_ok=True)
     text = dumps(doc)
-    return _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=False)
+    return _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=False, svgs=svgs)
 
 
 def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False) -> dict[str, Path | str]:
     """Re-render a report from its results.json without re-running anything.
 
-    Figure and time-series paths are relative to the JSON's folder; when ``out_dir`` is
+    The figures are read from the index.html beside the JSON (older documents: from their
+    SVG files).  Time-series paths are relative to the JSON's folder; when ``out_dir`` is
     another folder they are copied there, together with everything else in the cases'
-    ``cases/<id>/`` folders (referenced files that are missing are listed under ``missing``,
-    and the HTML shows them as unavailable).
+    ``cases/<id>/`` folders (referenced files and figures that are missing are listed under
+    ``missing``, and the HTML shows them as unavailable).
     """
     results_json = Path(results_json)
     src = results_json.resolve().parent
     out_dir = Path(out_dir) if out_dir is not None else src
     doc = json.loads(results_json.read_text(encoding="utf-8"))
     validate(doc)
+    page = src / HTML
+    svgs = inline_figures(page.read_text(encoding="utf-8")) if page.is_file() else {}
     out_dir.mkdir(parents=True, exist_ok=True)
-    missing = []
+    missing = [f"{HTML}#{figure_key(c['id'], f['name'])}" for c in doc["cases"] for f in c.get("figures", [])
+               if "name" in f and f["file"] == HTML and figure_key(c["id"], f["name"]) not in svgs]
     if out_dir.resolve() == src:
-        missing = [rel for rel in referenced_files(doc) if not (src / rel).is_file()]
+        missing += [rel for rel in referenced_files(doc) if not (src / rel).is_file()]
     else:
         referenced = referenced_files(doc)
-        for rel in sorted(set(referenced) | set(_case_files(doc, src))):
+        for rel in sorted(set(referenced) | set(_case_files(doc, src)) - {HTML}):
             source = (src / rel).resolve()
             target = (out_dir / rel).resolve()
             if not source.is_relative_to(src) or not target.is_relative_to(out_dir.resolve()):
@@ -104,7 +135,7 @@ def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False)
                 missing.append(rel)
     text = dumps(doc)
     # an existing report.pdf beside the same results stays valid: keep it unless a new one is asked for
-    out = _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=out_dir.resolve() == src)
+    out = _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=out_dir.resolve() == src, svgs=svgs)
     if missing:
         out["missing"] = ", ".join(missing)
     return out

@@ -16,9 +16,20 @@ from ..fcs.loops import loop
 from ..plant.actuators import ELEVATOR, THROTTLE
 from .units import OUTPUT_DISPLAY, display_unit
 
-STYLE = {"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 8, "axes.grid": True, "grid.alpha": 0.3,
-         "lines.linewidth": 1.1, "figure.dpi": 100, "axes.titlesize": 9, "legend.fontsize": 7}
-
+#: figure width [in]: the report's 1152 px content column at 96 px/in, so that the SVG is shown 1:1
+#: (its sizes are in pt, 72 per inch: a font of 8.5 pt is 11.3 px on the page at 100 % zoom)
+WIDTH_IN = 12.0
+#: fixed margins [in] (no tight-bbox pass, which draws a figure twice): y labels on the left, the
+#: legends outside the axes on the right, a suptitle on top, x tick labels and label at the bottom
+LEFT_IN, RIGHT_IN, TOP_IN, BOTTOM_IN, HSPACE_IN, WSPACE_IN = 0.9, 2.4, 0.7, 0.5, 0.45, 1.0
+#: a line is drawn with at most this many points (min/max per bin beyond it, see :func:`display_points`)
+MAX_POINTS = 800
+STYLE = {"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
+         "lines.linewidth": 1.2, "figure.dpi": 100, "axes.titlesize": 9.5, "legend.fontsize": 8.5,
+         "axes.labelsize": 9, "xtick.labelsize": 8.5, "ytick.labelsize": 8.5,
+         "path.simplify_threshold": 0.3,  # [px] a smooth line keeps the points that bend it visibly
+         "axes.titley": 1.0, "axes.titlepad": 4.0,  # a fixed title position: no search around the tick labels
+         "font.family": "sans-serif", "font.sans-serif": ["DejaVu Sans", "Arial", "Helvetica"]}
 
 
 @contextmanager
@@ -38,11 +49,67 @@ def figure(nrows: int, ncols: int, **kwargs):
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
+def panels(nrows: int, ncols: int = 1, panel_height: float = 2.0, right: float = RIGHT_IN, **kwargs):
+    """A report-width figure of ``nrows`` x ``ncols`` panels (each ``panel_height`` in high) with the
+    fixed margins above; ``right`` [in] leaves room for legends outside the axes."""
+    height = TOP_IN + BOTTOM_IN + nrows * panel_height + (nrows - 1) * HSPACE_IN
+    fig, axes = figure(nrows, ncols, figsize=(WIDTH_IN, height), **kwargs)
+    fig.subplots_adjust(left=LEFT_IN / WIDTH_IN, right=1.0 - right / WIDTH_IN, top=1.0 - TOP_IN / height,
+                        bottom=BOTTOM_IN / height, hspace=HSPACE_IN / panel_height,
+                        wspace=WSPACE_IN * ncols / (WIDTH_IN - LEFT_IN - right - WSPACE_IN * (ncols - 1)))
+    return fig, axes
+
+
+def suptitle(fig, title: str) -> None:
+    """The figure's title, 0.1 in below its top edge (inside the top margin, above the panel titles)."""
+    fig.suptitle(title, fontsize=10, y=1.0 - 0.1 / fig.get_figheight(), va="top")
+
+
+def legend_outside(ax, **kwargs) -> None:
+    """The axes' legend to the right of the axes, top-aligned (it never covers data; no position search)."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False, **kwargs)
+
+
+def display_points(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)`` reduced for drawing to at most ~``max_points`` points: the minimum and the maximum of
+    each of ``max_points // 2`` consecutive bins, in time order (so every peak stays visible at a
+    resolution above a pixel); shorter signals unchanged.  NaNs (gaps) are kept as gaps.
+
+    Parameters
+    ----------
+    t, y
+        Sample times [s] and values (any unit), same length.
+    max_points
+        The largest number of points returned.
+    """
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    bins = max_points // 2
+    k = -(-n // bins)  # samples per bin (the last bin may be shorter)
+    pad = np.full(bins * k - n, np.nan)
+    block = np.concatenate([y, pad]).reshape(bins, k)
+    nan = np.isnan(block)
+    start = np.arange(bins) * k
+    lo = start + np.argmin(np.where(nan, np.inf, block), axis=1)  # an all-NaN bin gives its first sample: a gap
+    hi = start + np.argmax(np.where(nan, -np.inf, block), axis=1)
+    idx = np.unique(np.concatenate([lo, hi]))
+    idx = idx[idx < n]
+    return t[idx], y[idx]
+
+
+def _line(ax, t, y, *args, **kwargs):
+    """``ax.plot`` of ``(t, y)`` reduced by :func:`display_points`."""
+    return ax.plot(*display_points(np.asarray(t), np.asarray(y, dtype=float)), *args, **kwargs)
+
+
 def to_svg(fig) -> str:
-    """The figure as inline SVG text (no XML prolog, no date: the same figure gives the same bytes)."""
+    """The figure as inline SVG text (no XML prolog, no date: the same figure gives the same bytes).
+
+    The figure is drawn once, at its own size (its layout is fixed when it is made)."""
     buf = io.StringIO()
     with style():
-        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None, "Creator": "f16verify"})
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "f16verify"})
     text = buf.getvalue()
     return text[text.index("<svg"):]  # inline: drop the XML prolog and doctype
 
@@ -62,54 +129,59 @@ def _simulation_figure(result, title: str) -> str:
     loops = result.meta["loops"]
     t = result.t
     n = len(loops) + 2 + (1 if "V1" in loops else 0)
-    fig, axes = figure(n, 1, figsize=(7.0, 1.7 * n), sharex=True)
+    fig, axes = panels(n, 1, sharex=True)
     k = 0
     for lid in loops:
         out = loop(lid).output
         ax = axes[k]
         y, unit = _scaled(out, result[out])
-        ax.plot(t, _scaled(out, result[f"{lid}.cmd"])[0], "k--", label=f"{out} cmd")
-        ax.plot(t, _scaled(out, result[f"{lid}.rm"])[0], color="tab:orange", label=f"{out} RM")
-        ax.plot(t, y, color="tab:blue", label=f"{out} plant")
+        _line(ax, t, _scaled(out, result[f"{lid}.cmd"])[0], "k--", label=f"{out} cmd")
+        _line(ax, t, _scaled(out, result[f"{lid}.rm"])[0], color="tab:orange", label=f"{out} RM")
+        _line(ax, t, y, color="tab:blue", label=f"{out} plant")
         ax.set_ylabel(f"{out} [{unit}]" if unit else out)
         ax.set_title(f"{lid}: command, reference model, plant", loc="left")
-        ax.legend(loc="best", ncol=3)
+        legend_outside(ax)
         k += 1
     ax = axes[k]
+    units = []
     for lid in loops:
         if lid == "V1":
             continue
-        ax.plot(t, result[f"{lid}.nu_rm"], label=f"{lid} nu_RM")
-        ax.plot(t, result[f"{lid}.nu"], label=f"{lid} nu")
-        ax.plot(t, result[f"{lid}.nu_hedge"], label=f"{lid} nu_h")
+        unit = result.unit(f"{lid}.nu")
+        units.append(unit)
+        _line(ax, t, result[f"{lid}.nu_rm"], label=f"{lid} nu_RM [{unit}]")
+        _line(ax, t, result[f"{lid}.nu"], label=f"{lid} nu [{unit}]")
+        _line(ax, t, result[f"{lid}.nu_hedge"], label=f"{lid} nu_h [{unit}]")
+    ax.set_ylabel("pseudo-control [" + ", ".join(dict.fromkeys(units)) + "]" if units else "pseudo-control")
     ax.set_title("pseudo-controls (SI units)", loc="left")
-    ax.legend(loc="best", ncol=3)
+    legend_outside(ax)
     k += 1
     ax = axes[k]
-    ax.plot(t, np.degrees(result["de_cmd"]), "k--", label="eta cmd")
-    ax.plot(t, np.degrees(result["de"]), color="tab:blue", label="eta")
-    ax.plot(t, np.degrees(result["de_dot"]) / 10.0, color="tab:green", label="eta rate / 10")
+    _line(ax, t, np.degrees(result["de_cmd"]), "k--", label="eta cmd [deg]")
+    _line(ax, t, np.degrees(result["de"]), color="tab:blue", label="eta [deg]")
+    _line(ax, t, np.degrees(result["de_dot"]) / 10.0, color="tab:green", label="eta rate / 10 [deg/s]")
     for lim in (ELEVATOR.u_min, ELEVATOR.u_max):
         ax.axhline(math.degrees(lim), color="tab:red", lw=0.8, ls=":")
     for lim in (ELEVATOR.rate_min, ELEVATOR.rate_max):
         ax.axhline(math.degrees(lim) / 10.0, color="tab:green", lw=0.8, ls=":")
     ax.set_ylim(-30, 30)
-    ax.set_ylabel("[deg], [deg/s]/10")
+    ax.set_ylabel("eta [deg], rate [deg/s]/10")
     ax.set_title("elevator: position and rate with limits (dotted)", loc="left")
-    ax.legend(loc="best", ncol=3)
+    legend_outside(ax)
     k += 1
     if "V1" in loops:
         ax = axes[k]
-        ax.plot(t, result["dth_cmd"], "k--", label="throttle cmd")
-        ax.plot(t, result["dth"], color="tab:blue", label="throttle")
-        ax.plot(t, result["dth_dot"], color="tab:green", label="throttle rate [1/s]")
+        _line(ax, t, result["dth_cmd"], "k--", label="throttle cmd [-]")
+        _line(ax, t, result["dth"], color="tab:blue", label="throttle [-]")
+        _line(ax, t, result["dth_dot"], color="tab:green", label="throttle rate [1/s]")
         for lim in (THROTTLE.u_min, THROTTLE.u_max, THROTTLE.rate_min, THROTTLE.rate_max):
             ax.axhline(lim, color="tab:red", lw=0.8, ls=":")
         ax.set_ylim(-0.5, 1.5)
+        ax.set_ylabel("throttle [-], rate [1/s]")
         ax.set_title("throttle: position and rate with limits (dotted)", loc="left")
-        ax.legend(loc="best", ncol=3)
+        legend_outside(ax)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(title, fontsize=9)
+    suptitle(fig, title)
     return to_svg(fig)
 
 
@@ -120,18 +192,23 @@ def inversion_figure(results: dict, title: str) -> str:
 
 
 def _inversion_figure(results: dict, title: str) -> str:
-    fig, axes = figure(2, 1, figsize=(7.0, 4.2), sharex=True)
+    fig, axes = panels(2, 1, panel_height=2.4, sharex=True)
+    unit = ""
     for name, r in results.items():
-        axes[0].plot(r.t, r["nu"], label=f"{name}: nu")
-        axes[0].plot(r.t, r["achieved"], ls="--", label=f"{name}: achieved y^(r)")
+        unit = r.unit("nu")
+        _line(axes[0], r.t, r["nu"], label=f"{name}: nu")
+        _line(axes[0], r.t, r["achieved"], ls="--", label=f"{name}: achieved y^(r)")
         err = np.abs(r["error"])
-        axes[1].semilogy(r.t, np.where(err > 0, err, np.nan), label=name)
+        _line(axes[1], r.t, np.where(err > 0, err, np.nan), label=name)
+    axes[1].set_yscale("log")
     axes[0].set_title("prescribed pseudo-control and achieved output derivative (SI)", loc="left")
-    axes[0].legend(loc="best", ncol=2)
-    axes[1].set_title("|inversion error| = |nu - y^(r)|", loc="left")
-    axes[1].legend(loc="best")
+    axes[0].set_ylabel(f"nu, y^(r) [{unit}]")
+    legend_outside(axes[0])
+    axes[1].set_title("|inversion error| = |nu - y^(r)| (min and max per pixel column)", loc="left")
+    axes[1].set_ylabel(f"|error| [{unit}]")
+    legend_outside(axes[1])
     axes[1].set_xlabel("t [s]")
-    fig.suptitle(title, fontsize=9)
+    suptitle(fig, title)
     return to_svg(fig)
 
 
@@ -142,15 +219,17 @@ def actuator_figure(results: dict, title: str) -> str:
 
 
 def _actuator_figure(results: dict, title: str) -> str:
+    from matplotlib.lines import Line2D
+
     n = len(results)
-    fig, axes = figure(2, n, figsize=(7.0 if n == 1 else 3.6 * n, 3.8), sharex="col", squeeze=False)
+    fig, axes = panels(2, n, panel_height=1.9, right=1.8, sharex="col", squeeze=False)
     for col, (name, r) in enumerate(results.items()):
         act = ELEVATOR if r.meta["actuator"] == "elevator" else THROTTLE
         scale, unit = (math.degrees(1.0), "deg") if act is ELEVATOR else (1.0, "-")
         top, bottom = axes[0][col], axes[1][col]
-        top.plot(r.t, r["cmd"] * scale, "k--", label="command")
-        top.plot(r.t, r["position"] * scale, color="tab:blue", label="position")
-        bottom.plot(r.t, r["rate"] * scale, color="tab:green", label="rate")
+        _line(top, r.t, r["cmd"] * scale, "k--")
+        _line(top, r.t, r["position"] * scale, color="tab:blue")
+        _line(bottom, r.t, r["rate"] * scale, color="tab:green")
         for lim in (act.u_min, act.u_max):
             top.axhline(lim * scale, color="tab:red", lw=0.8, ls=":")
         for lim in (act.rate_min, act.rate_max):
@@ -159,6 +238,10 @@ def _actuator_figure(results: dict, title: str) -> str:
         top.set_ylabel(f"position [{unit}]")
         bottom.set_ylabel(f"rate [{unit}/s]")
         bottom.set_xlabel("t [s]")
-        top.legend(loc="best")
-    fig.suptitle(title, fontsize=9)
+    # one legend for every panel, right of the last column: the same styles everywhere
+    handles = [Line2D([], [], color="k", ls="--"), Line2D([], [], color="tab:blue"),
+               Line2D([], [], color="tab:green"), Line2D([], [], color="tab:red", lw=0.8, ls=":")]
+    axes[0][-1].legend(handles, ["command", "position", "rate", "limits"], loc="upper left",
+                       bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
+    suptitle(fig, title)
     return to_svg(fig)

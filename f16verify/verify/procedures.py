@@ -406,13 +406,13 @@ def _smooth_figure(ac: F16):
 
 
 def _draw_smooth_figure(ac: F16):
-    from .plots import figure, to_svg
+    from .plots import legend_outside, panels, suptitle, to_svg
 
     alphas = np.round(np.arange(-20.0, 60.0 + 1e-9, 0.1), 10)
     etas = np.array([0.0, -10.0])
     grids = {m: ac.coefficient_grid(alphas, etas, mode, 0.0)
              for m, mode in (("multilinear / exact", "exact"), ("gradient tables", "gradient"), ("smooth", "smooth"))}
-    fig, axes = figure(3, 2, figsize=(7.5, 6.6), sharex=True)
+    fig, axes = panels(3, 2, panel_height=2.0, right=2.5, sharex=True)
     for col, (k, name) in enumerate((("CZ", "C_Z"), ("Cm", "C_m"))):
         for m, g in grids.items():
             if m != "gradient tables":
@@ -425,10 +425,11 @@ def _draw_smooth_figure(ac: F16):
         axes[1, col].set_title(f"d{name}/dalpha [1/rad], eta = 0", loc="left")
         axes[2, col].set_title(f"d2{name}/dalpha2 [1/rad2], eta = 0 (exact: 0 inside cells)", loc="left")
         axes[2, col].set_xlabel("alpha [deg]")
-        for r in range(3):
-            axes[r, col].legend(loc="best", fontsize=6)
-    fig.suptitle("TP-1538 tables: multilinear interpolant, thesis gradient tables and the interpolating cubic spline",
-                 fontsize=9)
+        for r, label in enumerate((name, f"d{name}/dalpha [1/rad]", f"d2{name}/dalpha2 [1/rad2]")):
+            axes[r, col].set_ylabel(label)
+    for r in range(3):  # one legend per row, right of the right column (the same lines in both columns)
+        legend_outside(axes[r, 1])
+    suptitle(fig, "TP-1538 tables: multilinear interpolant, thesis gradient tables and the interpolating cubic spline")
     return ("smooth_surface", to_svg(fig), "C_Z and C_m of the build-up (2.30), (2.33) against alpha on both "
             "surfaces, with the first and second alpha-partials of the three derivative modes.")
 

@@ -1,13 +1,16 @@
 """Run verification cases: case -> runs -> results -> checks -> case record (results.json schema).
 
 The record of a case is a plain dict (schema ``f16verify-results/1``, see :mod:`f16verify.schema`
-and ``docs/results-schema.md``).  Signals go to ``cases/<id>/timeseries*.csv`` and figures to
-``cases/<id>/*.svg`` inside the output folder.  A run that raises an expected error or leaves
+and ``docs/results-schema.md``).  Each run's signals go to ``cases/<id>/run-<run>.csv.gz`` inside
+the output folder (decimated to at most :data:`DISPLAY_ROWS` rows unless the full rate is asked
+for); the figures travel as SVG text in the record (``figures[].svg``) to the report writer,
+which inlines them into ``index.html``, their one copy.  A run that raises an expected error or leaves
 the envelope never stops the other cases: the case is recorded as failed with the reason.
 """
 from __future__ import annotations
 
 import math
+import re
 import time
 from pathlib import Path
 from typing import Any
@@ -18,7 +21,7 @@ from ..errors import F16VerifyError
 from ..fcs.loops import loop
 from ..schema import FAIL
 from ..sim import InversionScenario, fly_run
-from ..sim.result import SimulationResult
+from ..sim.result import EXACT_DIGITS, SimulationResult
 from .aggregate import case_verdict, status_fails
 from .cases import Case, CheckSpec
 from .checks import Check, judge
@@ -28,7 +31,12 @@ from .units import UNITS, display_unit
 from .values import measured
 
 
-MAX_CSV_ROWS = 5001  # longer runs (the 1e-3 and 1e-4 s inversion tests) are written decimated
+# what a run writes (and what earlier versions wrote) into the case's own folder cases/<id>/
+_STALE_OUTPUTS = ("run-*.csv.gz", "timeseries*.csv", "*.svg")
+#: rows per run and significant digits of a default (display) time-series file: one sample per ~3 px
+#: of a figure's 835 px plot area, 8 digits (relative rounding <= 5e-9); --full-timeseries writes
+#: every sample with 17 digits (the exact float64 values)
+DISPLAY_ROWS, DISPLAY_DIGITS = 300, 8
 
 
 
@@ -112,11 +120,6 @@ def _run_view(scenario, every_field: bool) -> dict:
     return view
 
 
-def _ordinal(n: int) -> str:
-    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
-    return f"{n}{suffix}"
-
-
 def _short(v):
     if isinstance(v, dict):
         return ", ".join(f"{k}={_short(x)}" for k, x in v.items())
@@ -143,15 +146,35 @@ def _signal_text(signal, loop_id: str, derivative: int) -> str:
     return f"{signal.kind}(" + ", ".join(f"{k}={v}" for k, v in params.items()) + f") [{unit}]"
 
 
-def run_case(case: Case, out_dir: Path) -> dict:
-    """Run one case and return its record; writes its time series and figures under ``out_dir``."""
+def run_case(case: Case, out_dir: Path, full_timeseries: bool = False) -> dict:
+    """Run one case and return its record; writes its runs' time series under ``out_dir``.
+
+    Parameters
+    ----------
+    case
+        The loaded case.
+    out_dir
+        The report folder; the time series go to ``cases/<id>/run-<run>.csv.gz``.
+    full_timeseries
+        Write every sample of every run instead of at most :data:`DISPLAY_ROWS` rows.
+
+    Returns
+    -------
+    dict
+        The case record (``docs/results-schema.md``); its ``figures[]`` carry their SVG text
+        under ``svg`` until the report writer takes it out (:func:`f16verify.report.writer.split_figures`).
+    """
     t0 = time.perf_counter()
     case_dir = out_dir / "cases" / case.id
     case_dir.mkdir(parents=True, exist_ok=True)
+    for old in _STALE_OUTPUTS:  # files an earlier run wrote here would contradict this one
+        for path in case_dir.glob(old):
+            path.unlink()
     record = {"id": case.id, "title": case.title, "kind": case.kind, "purpose": case.purpose,
               "thesis_refs": case.thesis_refs, "requirements": case.requirements, "assumptions": case.assumptions,
               "setup": _setup_view(case), "section": case.section, "status": "completed", "reason": "",
-              "checks": [], "figures": [], "tables": [], "timeseries": None, "findings": list(case.findings)}
+              "checks": [], "figures": [], "tables": [], "timeseries": None, "timeseries_files": [],
+              "findings": list(case.findings)}
     results: dict[str, SimulationResult] = {}
     proc = ProcedureResult()
     try:
@@ -181,15 +204,11 @@ def run_case(case: Case, out_dir: Path) -> dict:
                                     r.reason))
     record["checks"] = [c.to_dict() for c in checks]
     # outputs: time series, figures, tables
-    for i, (name, r) in enumerate(results.items()):
-        fname = "timeseries.csv" if i == 0 else f"timeseries-{name}.csv"
-        stride = max(1, math.ceil(r.t.size / MAX_CSV_ROWS))
-        r.to_csv(case_dir / fname, stride)
-        if stride > 1:
-            record["setup"][f"timeseries {name}"] = f"every {_ordinal(stride)} sample written (of {r.t.size})"
-        if i == 0:
-            record["timeseries"] = f"cases/{case.id}/{fname}"
-    record["figures"] = _figures(case, results, proc, case_dir)
+    record["timeseries_files"] = [_write_timeseries(case.id, name, r, case_dir, full_timeseries)
+                                  for name, r in results.items()]
+    if record["timeseries_files"]:
+        record["timeseries"] = record["timeseries_files"][0]["file"]
+    record["figures"] = _figures(case, results, proc)
     record["tables"] = proc.tables + _run_tables(case, results) + _real_loop_tables(ctx)
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
     record["run_failed"] = status_fails(record["status"], len(record["checks"]))
@@ -197,7 +216,22 @@ def run_case(case: Case, out_dir: Path) -> dict:
     return record
 
 
-def _figures(case: Case, results: dict, proc: ProcedureResult, case_dir: Path) -> list[dict]:
+def timeseries_file_name(run: str) -> str:
+    """The file name of a run's time series: ``run-<run>.csv.gz`` (characters outside ``[A-Za-z0-9_.=-]`` as ``_``)."""
+    return "run-" + re.sub(r"[^A-Za-z0-9_.=-]", "_", run) + ".csv.gz"
+
+
+def _write_timeseries(case_id: str, run: str, r: SimulationResult, case_dir: Path, full: bool) -> dict:
+    """Write one run's signals (gzip CSV, units in the headers) and return its ``timeseries_files`` entry."""
+    step = 1 if full else max(1, math.ceil(r.t.size / DISPLAY_ROWS))
+    digits = EXACT_DIGITS if full else DISPLAY_DIGITS
+    name = timeseries_file_name(run)
+    _, rows = r.to_csv(case_dir / name, step, digits)
+    return {"run": run, "file": f"cases/{case_id}/{name}", "rows": rows, "samples": int(r.t.size),
+            "decimated": step > 1, "step": step, "digits": digits}
+
+
+def _figures(case: Case, results: dict, proc: ProcedureResult) -> list[dict]:
     from . import plots
 
     figs = []
@@ -217,11 +251,7 @@ def _figures(case: Case, results: dict, proc: ProcedureResult, case_dir: Path) -
         figs = []
         proc.tables.append({"title": "figure not drawn", "columns": ["reason"], "rows": [[repr(exc)]]})
     figs += list(proc.figures)
-    out = []
-    for name, svg, caption in figs:
-        (case_dir / f"{name}.svg").write_text(svg)
-        out.append({"file": f"cases/{case.id}/{name}.svg", "caption": caption})
-    return out
+    return [{"name": name, "file": "index.html", "caption": caption, "svg": svg} for name, svg, caption in figs]
 
 
 def _real_loop_tables(ctx: RunContext) -> list[dict]:

@@ -24,8 +24,8 @@ def error_record(path: Path, message: str) -> dict:
             "purpose": "the case file could not be loaded", "thesis_refs": [], "requirements": [],
             "assumptions": [], "setup": {"file": str(path)}, "status": status, "reason": message,
             "run_failed": aggregate.status_fails(status, 0), "verdict": aggregate.case_verdict([], status),
-            "wall_time_s": 0.0, "checks": [], "figures": [], "tables": [], "timeseries": None, "findings": [],
-            "section": ""}
+            "wall_time_s": 0.0, "checks": [], "figures": [], "tables": [], "timeseries": None, "timeseries_files": [],
+            "findings": [], "section": ""}
 
 
 def _load(path: str | Path, member: tuple | None):
@@ -45,9 +45,9 @@ def _load(path: str | Path, member: tuple | None):
 
 def _run_one(args: tuple) -> tuple[dict, str | None]:
     """(record, None), or the record of a case that could not be run and the one-line reason."""
-    path, out, member = (*args, None)[:3]
+    path, out, member, full_timeseries = (*args, None, False)[:4]
     try:
-        return run_case(_load(path, member), Path(out)), None
+        return run_case(_load(path, member), Path(out), full_timeseries), None
     except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
         message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
         return error_record(Path(path), message), message
@@ -55,13 +55,14 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
 
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
               progress: Callable[[dict, int, int], None] | None = None,
-              member: tuple | None = None) -> tuple[list[dict], list[str]]:
+              member: tuple | None = None, full_timeseries: bool = False) -> tuple[list[dict], list[str]]:
     """Run every loadable case; returns (records in input order, one-line errors).
 
     A case file that cannot be loaded, or a case that cannot be run, gives an error line and a
     failed record; the other cases' records are kept.  ``member`` = (seed, k) flies campaign
     member k of each case instead of the nominal case (:func:`.campaign.member_case`);
-    ("values", "NAME=VALUE,...") flies it with those parameter values.
+    ("values", "NAME=VALUE,...") flies it with those parameter values; ``full_timeseries``
+    writes every sample of every run (default: decimated, :data:`.runner.DISPLAY_ROWS`).
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     records: list[dict | None] = [None] * len(paths)
@@ -87,7 +88,7 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
 
     if jobs > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir), member)) for i in todo}
+            futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir), member, full_timeseries)) for i in todo}
             for i in todo:
                 try:
                     outcome = futures[i].result()
@@ -97,7 +98,7 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
                 finish(i, outcome)
     else:
         for i in todo:
-            finish(i, _run_one((str(paths[i]), str(out_dir), member)))
+            finish(i, _run_one((str(paths[i]), str(out_dir), member, full_timeseries)))
     return [r for r in records if r is not None], errors
 
 
