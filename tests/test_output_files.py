@@ -174,3 +174,12 @@ def test_old_documents_with_svg_files_still_render(tmp_path):
     assert r.exit_code == 0 and "missing" not in r.output, r.output
     html = (out / "index.html").read_text()
     assert "Figure not available" not in html and html.count("<svg") == 1 and "(cases/T-ACT-1/actuator.svg)" in html
+
+
+def test_size_budget_per_run(run, tmp_path):
+    """The folder budget (<= 15 MB for run-all's ~140 runs and ~110 figures; benchmarks/bench_output_size.py
+    measures the whole folder) holds per run: a display file and an inlined figure of a 30 s run
+    (1501 samples, 43 signals) stay below 60 kB each."""
+    _write_timeseries("X", "a", run, tmp_path, full=False)
+    assert (tmp_path / "run-a.csv.gz").stat().st_size < 60_000
+    assert len(clean_svg(plots.simulation_figure(run, "title"), "p")) < 60_000
