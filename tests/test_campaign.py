@@ -59,7 +59,9 @@ def test_uncertainty_table_is_validated():
         {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": 1.1, "mean": 1.0}}},
         {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": "1.1"}}},
         {"parameters": {"plant.iyy": {"distribution": "uniform", "low": 0.9, "high": 1.1, "kind": "scale"}}},
-        {"samples": 0}, {"samples": 2.5}, {"pass_rate": 0.0}, {"pass_rate": 1.5}, {"seed": 3},
+        {"samples": 0}, {"samples": 2.5}, {"pass_rate": 0.0}, {"pass_rate": 1.5}, {"seed": -1}, {"seed": 1.5},
+            {"worst_case": 3}, {"worst_case": {"maxiter": 0}}, {"worst_case": {"pop": 3}}, {"worst_case": {"popsize": True}},
+            {"member": 3},
     ]
     for u in bad:
         with pytest.raises(CaseError):
@@ -176,11 +178,15 @@ pass_rate = 0.2
 """
 
 
-def test_cli_campaign_and_member_replay(tmp_path):
+def test_cli_campaign_and_member_replay(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default report folder reports/campaign lands here
     path = tmp_path / "MC-CLI.toml"
     path.write_text(CASE_TOML)
-    r = runner.invoke(app, ["campaign", str(path), "--seed", "4", "--json"])
+    r = runner.invoke(app, ["campaign", str(path), "--seed", "4", "--json", "--out", str(tmp_path / "c")])
     assert r.exit_code == 0, r.output
+    rec = json.loads((tmp_path / "c" / "results.json").read_text())["cases"][0]
+    assert rec["campaign"]["seed"] == 4 and any(k["requirement"] == "EXT-11" for k in rec["checks"])
+    assert (tmp_path / "c" / "index.html").is_file() and (tmp_path / "c" / "junit.xml").is_file()
     d = json.loads(r.stdout)
     assert {"case", "seed", "samples", "checks", "members", "worst"} <= set(d) and d["samples"] == 3
     assert set(d["checks"][0]) >= {"requirement", "name", "pass_rate", "ci", "passed"}
@@ -318,5 +324,5 @@ def test_case_page_names_the_campaign_it_offers(tmp_path):
     from f16verify.verify.runner import run_case
 
     rec = run_case(case_from_dict(copy.deepcopy(CASE)), tmp_path)
-    text = rec["setup"]["campaign (f16verify campaign)"]
-    assert text.startswith("4 members, target pass rate 0.5") and "plant.iyy: uniform" in text
+    text = rec["setup"]["campaign"]
+    assert text.startswith("4 members (seed 0), target pass rate 0.5") and "plant.iyy: uniform" in text

@@ -47,10 +47,29 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
     """(record, None), or the record of a case that could not be run and the one-line reason."""
     path, out, member, full_timeseries = (*args, None, False)[:4]
     try:
-        return run_case(_load(path, member), Path(out), full_timeseries), None
+        case = _load(path, member)
+        record = run_case(case, Path(out), full_timeseries)
+        if member is None and case.uncertainty is not None:  # a campaign case: its campaign too
+            from .campaign_record import add_campaign
+
+            record = add_campaign(record, case)
+        return record, None
     except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
         message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
         return error_record(Path(path), message), message
+
+
+def campaign_case(path: str | Path, out_dir: Path, **campaign) -> dict:
+    """The record of one case with its campaign: the nominal runs, then the members (``campaign``:
+    the keywords of :func:`.campaign_record.add_campaign`, e.g. ``samples``, ``seed``, ``jobs``)."""
+    from .campaign_record import add_campaign
+
+    case = load_case(path)
+    if case.uncertainty is None:
+        raise CaseError(f"{path}: case {case.id} has no [uncertainty] table: nothing to vary")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    record = run_case(case, out_dir)
+    return add_campaign(record, case, **campaign)
 
 
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
