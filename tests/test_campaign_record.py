@@ -57,7 +57,7 @@ def recorded(tmp_path_factory):
     case = case_from_dict(raw)
     out = tmp_path_factory.mktemp("rec")
     record = run_case(case, out)
-    return case, add_campaign(record, case, out / "cases" / case.id), peak
+    return case, add_campaign(record, case), peak
 
 
 def test_campaign_checks_count_the_members_that_pass(recorded):
@@ -115,7 +115,7 @@ def test_record_carries_the_campaign_and_the_verdict_over_all_checks(recorded):
     assert ROBUSTNESS in record["requirements"] and WORST_CASE in record["requirements"]
     verdicts = {c["verdict"] for c in record["checks"]}
     assert record["verdict"] == (FAIL if FAIL in verdicts else PASS)
-    assert any(f["file"].endswith("campaign.svg") for f in record["figures"])
+    assert any(f["name"] == "campaign" and f["svg"].startswith("<svg") for f in record["figures"])
     titles = [t["title"] for t in record["tables"]]
     assert any(t.startswith("Campaign setup") for t in titles)
     assert any(t.startswith("Worst-case search") for t in titles)

@@ -81,7 +81,7 @@ def _quiet() -> bool:
     return summary.plain_output()
 
 
-def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None:
+def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None, full_timeseries: bool = False) -> None:
     """Run cases, write the report, print the summary and exit with 0 (all pass), 1 (a FAIL) or 2."""
     import datetime as dt
     import time
@@ -95,7 +95,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
     if _quiet():
         def progress(rec, done, total):
             typer.echo(summary.verdict_line(rec, done, total))
-        records, errors = run_cases(paths, out, jobs, progress, member)
+        records, errors = run_cases(paths, out, jobs, progress, member, full_timeseries)
     else:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -106,7 +106,7 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
                 # printed through the bar's console: the line stays above the bar
                 bar.console.print(summary.verdict_line(rec, done, total), markup=False, highlight=False)
                 bar.update(task, completed=done)
-            records, errors = run_cases(paths, out, jobs, progress, member)
+            records, errors = run_cases(paths, out, jobs, progress, member, full_timeseries)
     if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)
@@ -148,7 +148,10 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
         seed: int = typer.Option(0, "--seed", min=0, help="the campaign's seed (with --member)"),
         params: Optional[str] = typer.Option(None, "--params", help="fly the case with these uncertainty values, "
                                                                     "NAME=VALUE,... in each parameter's unit (e.g. "
-                                                                    "a reported worst case)")) -> None:
+                                                                    "a reported worst case)"),
+        full_timeseries: bool = typer.Option(False, "--full-timeseries",
+                                             help="write every sample of every run (default: a few hundred rows "
+                                                  "per run, evenly decimated)")) -> None:
     """Run the given cases (or one campaign member of each) and write their report."""
     check_output_folder(out)
     from ..verify.cases import load_case, resolve
@@ -169,14 +172,17 @@ def run(cases: list[str] = typer.Argument(..., help="case ids or paths to case f
     except F16VerifyError as exc:
         fail(str(exc))
     which = None if member is None else (seed, member)
-    _run_and_report(paths, out, pdf, jobs, which if params is None else ("values", params))
+    _run_and_report(paths, out, pdf, jobs, which if params is None else ("values", params), full_timeseries)
 
 
 @app.command("run-all")
 def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder"),
             pdf: bool = typer.Option(True, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)"),
             jobs: int = typer.Option(0, min=0, help="parallel worker processes (a count; 0: up to 2)"),
-            folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
+            folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)"),
+            full_timeseries: bool = typer.Option(False, "--full-timeseries",
+                                                 help="write every sample of every run (default: a few hundred rows "
+                                                      "per run, evenly decimated)")) -> None:
     """Run every verification case and write the HTML/PDF/JUnit/JSON report."""
     from ..verify.cases import discover
     from ..verify.suite import default_jobs
@@ -185,7 +191,7 @@ def run_all(out: Path = typer.Option(Path("reports/latest"), help="output folder
     paths = discover(folder)
     if not paths:
         fail(f"no case files (*.toml) in {folder or 'the shipped cases/ folder'}")
-    _run_and_report(paths, out, pdf, jobs or default_jobs())
+    _run_and_report(paths, out, pdf, jobs or default_jobs(), full_timeseries=full_timeseries)
 
 
 @app.command()

@@ -22,7 +22,7 @@ from markupsafe import Markup, escape
 from .. import registers
 from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, validate
 from . import fmt
-from .svg import FigureError, load_svg
+from .svg import FigureError, clean_svg, figure_key, load_svg, mark
 
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
@@ -32,6 +32,7 @@ PDF_STYLESHEET = "report-pdf.css"
 VERDICT_ORDER = WORST_FIRST + (NOT_TESTED,)
 # label shown next to the colour, so that a verdict never depends on colour alone
 VERDICT_SYMBOL = {PASS: "✓", FAIL: "✗", DEVIATION: "▲", INFO: "●", NOT_TESTED: "○"}
+PAGE = "index.html"  # the report page, which holds the figures of the current documents
 _REGISTER_ID = re.compile(r"\b([AIR]-\d{2})\b")
 
 
@@ -69,16 +70,55 @@ def _anchors(ids: list[str], prefix: str) -> dict[str, str]:
     return out
 
 
-def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str) -> list[dict[str, Any]]:
+def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str,
+             svgs: Mapping[str, str]) -> list[dict[str, Any]]:
+    """The case's figures for the template: SVG text from ``svgs`` (by :func:`.svg.figure_key`), or,
+    in a document written before the figures lived in the page, from the SVG file it names."""
     figs = []
     for k, f in enumerate(case.get("figures", []), start=1):
-        item = {"file": f["file"], "caption": f.get("caption", ""), "number": k, "svg": None, "error": ""}
+        item = {"file": "" if f["file"] == PAGE else f["file"], "caption": f.get("caption", ""), "number": k,
+                "svg": None, "error": ""}
+        key = figure_key(case["id"], f["name"]) if "name" in f else None
         try:
-            item["svg"] = Markup(load_svg(base_dir, f["file"], f"{anchor}-f{k}"))
+            if key is not None and key in svgs:
+                svg = clean_svg(svgs[key], f"{anchor}-f{k}")
+            elif f["file"].lower().endswith(".svg"):
+                svg = load_svg(base_dir, f["file"], f"{anchor}-f{k}")
+            else:
+                raise FigureError(f"figure {key} not found (it is kept inside the report's {f['file']})")
+            item["svg"] = Markup(mark(svg, key) if key is not None else svg)
         except FigureError as exc:
             item["error"] = str(exc)
         figs.append(item)
     return figs
+
+
+def _figure_sources(case: Mapping[str, Any], svgs: Mapping[str, str]) -> list[dict[str, Any]]:
+    """The case's figures as image sources (``src``): a data URI of the SVG text in ``svgs``, or the
+    figure file an older document names (relative to the report folder)."""
+    import base64
+
+    figs = []
+    for k, f in enumerate(case.get("figures", []), start=1):
+        key = figure_key(case["id"], f["name"]) if "name" in f else None
+        if key is not None and key in svgs:
+            src = "data:image/svg+xml;base64," + base64.b64encode(svgs[key].encode("utf-8")).decode("ascii")
+        else:
+            src = "" if f["file"] == PAGE else f["file"]
+        figs.append({"file": "" if f["file"] == PAGE else f["file"], "src": src, "caption": f.get("caption", ""),
+                     "number": k, "svg": None, "error": "" if src else "figure not available"})
+    return figs
+
+
+def _timeseries(case: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The case's time-series files for the template: ``{run, file, rows, samples, decimated, step}``
+    per run (a document without ``timeseries_files``: its one ``timeseries`` file, sizes unknown)."""
+    if case.get("timeseries_files"):
+        return [dict(t) for t in case["timeseries_files"]]
+    if case.get("timeseries"):
+        return [{"run": "", "file": case["timeseries"], "rows": None, "samples": None, "decimated": False,
+                 "step": 1}]
+    return []
 
 
 def _cited(texts: list[str]) -> list[str]:
@@ -168,17 +208,21 @@ def explaining_sentence(check: Mapping[str, Any], findings: list[str]) -> tuple[
     return None if best is None else (best[1], best[2])
 
 
-def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) -> dict[str, Any]:
-    """Everything the templates need, derived from the document (pure apart from reading figures).
+def build_context(doc: Mapping[str, Any], base_dir: Path, svgs: Mapping[str, str] | None = None,
+                  figures: bool = True) -> dict[str, Any]:
+    """Everything the templates need, derived from the document (pure apart from reading the
+    figure files of older documents).
 
     Parameters
     ----------
     doc
         The results document.
     base_dir
-        The folder figure paths are relative to.
+        The folder the figure files of older documents are relative to.
+    svgs
+        The figures' SVG text by :func:`.svg.figure_key` (they travel beside the document).
     figures
-        Read and inline the figures (False: only their captions and files are listed).
+        Inline the figures as SVG (False: each figure as an image source, for the compact PDF).
     """
     validate(doc)
     cases = doc["cases"]
@@ -239,9 +283,9 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, figures: bool = True) 
         case_views.append({
             "case": case, "anchor": anchor, "counts": counts, "checks": check_views,
             "status": status_text(case), "expected_stop": expected_stop(case),
-            "figures": _figures(case, base_dir, anchor) if figures else
-            [{"file": f["file"], "caption": f.get("caption", ""), "number": k, "svg": None, "error": ""}
-             for k, f in enumerate(case.get("figures", []), start=1)],
+            "figures": _figures(case, base_dir, anchor, svgs or {}) if figures else
+            _figure_sources(case, svgs or {}),
+            "timeseries": _timeseries(case),
             "setup": fmt.setup_rows(case.get("setup", {})),
             "registers": [{"id": a, "kind": lookup.get(a, {}).get("kind", ""),
                            "text": lookup.get(a, {}).get("text", "not in the register")}
@@ -325,20 +369,21 @@ def _environment(tdir: Path, doc: Mapping[str, Any]) -> jinja2.Environment:
     return env
 
 
-def render_html(doc: Mapping[str, Any], base_dir: Path) -> str:
-    """The report page for ``doc``; figure paths are resolved against ``base_dir``."""
-    context = build_context(doc, Path(base_dir))
+def render_html(doc: Mapping[str, Any], base_dir: Path, svgs: Mapping[str, str] | None = None) -> str:
+    """The report page for ``doc`` with the figures ``svgs`` inlined (see :func:`build_context`);
+    figure files of older documents are resolved against ``base_dir``."""
+    context = build_context(doc, Path(base_dir), svgs)
     tdir = template_dir()
     css = Markup((tdir / STYLESHEET).read_text(encoding="utf-8"))
     return _environment(tdir, doc).get_template(TEMPLATE).render(css=css, compact=False, **context)
 
 
-def render_pdf_html(doc: Mapping[str, Any], base_dir: Path) -> str:
+def render_pdf_html(doc: Mapping[str, Any], base_dir: Path, svgs: Mapping[str, str] | None = None) -> str:
     """The compact document printed to ``report.pdf``: summary, what failed and why, traceability,
     and a block per case with its checks that did not pass and, for a case that does not simply
-    PASS, its first (key) figure, read from its file; the complete detail stays in the HTML page.
-    Figure paths stay relative: render with ``base_dir`` as the base URL."""
-    context = build_context(doc, Path(base_dir), figures=False)
+    PASS, its first (key) figure as an image (a data URI of its SVG; the file of an older document,
+    relative: render with ``base_dir`` as the base URL); the complete detail stays in the HTML page."""
+    context = build_context(doc, Path(base_dir), svgs, figures=False)
     tdir = template_dir()
     css = Markup((tdir / STYLESHEET).read_text(encoding="utf-8")
                  + (tdir / PDF_STYLESHEET).read_text(encoding="utf-8"))

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
 from typing import Any
 
 from ..schema import FAIL
@@ -196,7 +195,7 @@ def _value_text(v: Any) -> str:
     return "-" if v is None else str(v)
 
 
-def add_campaign(record: dict, case: Case, case_dir: Path, *, samples: int | None = None, seed: int | None = None,
+def add_campaign(record: dict, case: Case, *, samples: int | None = None, seed: int | None = None,
                  jobs: int = 1, progress=None, scheduler: str | None = None, workers: int | None = None,
                  worst_case: WorstCaseSpec | None | bool = True) -> dict:
     """Fly the case's campaign and add it to the nominal ``record``.
@@ -242,10 +241,9 @@ def add_campaign(record: dict, case: Case, case_dir: Path, *, samples: int | Non
         from .campaign_plots import campaign_figure
 
         svg = campaign_figure(case, members, summary, nominal)
-        if svg:
-            (case_dir / "campaign.svg").write_text(svg)
+        if svg:  # travels in the record to the report page, its one copy (like the case's other figures)
             record["figures"] = record["figures"] + [{
-                "file": f"cases/{case.id}/campaign.svg",
+                "name": "campaign", "file": "index.html", "svg": svg,
                 "caption": f"Campaign of {summary['samples']} members: each check with the lowest pass rates "
                            "against the parameter its margin is most rank-correlated with (o pass, x fail; "
                            "dashed: the criterion)."}]
