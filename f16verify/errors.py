@@ -31,3 +31,20 @@ class CaseError(F16VerifyError):
 
 class UsageError(F16VerifyError):
     """An invalid command-line or API argument (unknown loop, malformed option ...)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by an interrupt (Ctrl-C, or SIGTERM under the command line) before its end.
+
+    Not an :class:`F16VerifyError`: it is no failure of the input or of the tool, and code that
+    handles ``KeyboardInterrupt`` still sees it.  ``finished`` of ``total`` items (cases, campaign
+    members) had finished.
+    """
+
+    def __init__(self, finished: int, total: int, what: str = "cases"):
+        self.finished, self.total, self.what = finished, total, what
+        super().__init__(f"interrupted: {finished} of {total} {what} finished")
+
+
+class OutputFolderError(F16VerifyError):
+    """An output folder that a report may not replace (a file, or a folder of other content)."""

@@ -25,8 +25,8 @@ FORBIDDEN = {  # below verify nothing knows verdicts (schema); the numerical cor
     "analysis": {"verify", "report", "cli", "schema"},
     "verify": {"report", "cli"},
 }
-# what the report may import: only the schema of the results document, the registers and itself
-REPORT_ALLOWED = {"report", "schema", "registers"}
+# what the report may import: only the schema of the results document, the registers, the error types and itself
+REPORT_ALLOWED = {"report", "schema", "registers", "errors"}
 
 
 def module_name(path: Path) -> str:

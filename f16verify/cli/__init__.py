@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -19,7 +20,7 @@ import typer
 
 from ..errors import F16VerifyError
 from . import campaign, envelope, stability, summary
-from .exits import check_output_folder, fail
+from .exits import check_output_folder, fail, interrupt_code, on_terminate
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Verify NDI control of the F-16 pitch dynamics (Leitão 2008) and write the evidence as a report.")
@@ -82,20 +83,44 @@ def _quiet() -> bool:
 
 
 def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None:
-    """Run cases, write the report, print the summary and exit with 0 (all pass), 1 (a FAIL) or 2."""
+    """Run cases, write the report, print the summary and exit with 0 (all pass), 1 (a FAIL) or 2.
+
+    The run writes into a staging folder beside ``out`` that replaces ``out`` at the end
+    (:class:`~f16verify.report.folder.ReportFolder`): interrupted (exit 130, SIGTERM 143) or failed,
+    it leaves the previous report in ``out`` untouched.
+    """
+    from ..errors import Interrupted, OutputFolderError
+    from ..report.folder import ReportFolder, is_report_folder
+
+    check_output_folder(out)  # before any case runs
+    kept = f"the previous report in {out} is untouched" if is_report_folder(out) else f"nothing was written to {out}"
+    try:
+        with ReportFolder(out) as folder:
+            _run_into(paths, folder, pdf, jobs, member)
+    except OutputFolderError as exc:
+        fail(f"--out {exc}")
+    except Interrupted as exc:
+        typer.echo(f"interrupted: {exc.finished} of {exc.total} {exc.what} finished; {kept}", err=True)
+        raise typer.Exit(interrupt_code()) from None
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted while writing the report; {kept}", err=True)
+        raise typer.Exit(interrupt_code()) from None
+
+
+def _run_into(paths, folder, pdf: bool, jobs: int, member=None) -> None:
+    """:func:`_run_and_report` in its staging ``folder``: run, write, move the report into place, print, exit."""
     import datetime as dt
     import time
 
     from ..report.writer import write_report
     from ..verify.suite import build_document, run_cases
 
-    check_output_folder(out)  # before any case runs
     started = dt.datetime.now(dt.timezone.utc)
     t0 = time.perf_counter()
     if _quiet():
         def progress(rec, done, total):
             typer.echo(summary.verdict_line(rec, done, total))
-        records, errors = run_cases(paths, out, jobs, progress, member)
+        records, errors = run_cases(paths, folder.path, jobs, progress, member)
     else:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -106,14 +131,14 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
                 # printed through the bar's console: the line stays above the bar
                 bar.console.print(summary.verdict_line(rec, done, total), markup=False, highlight=False)
                 bar.update(task, completed=done)
-            records, errors = run_cases(paths, out, jobs, progress, member)
+            records, errors = run_cases(paths, folder.path, jobs, progress, member)
     if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)
         raise typer.Exit(2)
     doc = build_document(records, started, time.perf_counter() - t0)
     with summary.report_phases(_quiet()) as phase:  # a progress line per phase (HTML, PDF)
-        written = write_report(doc, out, pdf=pdf, phase=phase)
+        written = folder.commit(write_report(doc, folder.path, pdf=pdf, phase=phase))
     for line in summary.summary_lines(doc, written, errors):
         typer.echo(line)
     for line in errors:
@@ -227,6 +252,7 @@ def main() -> None:
     # numpy's floating-point RuntimeWarnings (overflow, invalid value) are noise on a terminal: a
     # result that is not finite is reported as such by the command (issue 14 item 6)
     warnings.filterwarnings("ignore", category=RuntimeWarning)
+    signal.signal(signal.SIGTERM, on_terminate)  # a SIGTERM stops like a Ctrl-C, with the same tidying
     try:
         code = app(standalone_mode=False)
     except F16VerifyError as exc:  # anything a command did not translate itself
@@ -242,7 +268,7 @@ def main() -> None:
             sys.exit(2)
         if type(exc).__name__ == "Abort":
             typer.echo("aborted", err=True)
-            sys.exit(130)
+            sys.exit(interrupt_code())
         if os.environ.get("F16VERIFY_TRACEBACK") == "1":
             raise
         # a defect of the tool, not of the input: still one line (the cases record their own failures)

@@ -64,3 +64,17 @@ def check_output_folder(path: str | Path, option: str = "--out") -> None:
         fail(f"{option} {str(path)!r}: {str(base)!r} is not a folder")
     if not _can_write_in(base):
         fail(f"{option} {str(path)!r}: {str(base)!r} is not writable")
+
+
+_last_signal = [2]  # SIGINT: what a KeyboardInterrupt means unless the SIGTERM handler saw SIGTERM
+
+
+def on_terminate(signum: int, frame) -> None:
+    """SIGTERM handler of the command line: stop like a Ctrl-C (the same tidying), exit 128 + 15."""
+    _last_signal[0] = signum
+    raise KeyboardInterrupt
+
+
+def interrupt_code() -> int:
+    """The exit code of an interrupted command: 128 + the signal (130 Ctrl-C, 143 SIGTERM)."""
+    return 128 + _last_signal[0]

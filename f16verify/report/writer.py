@@ -7,6 +7,7 @@ byte for byte.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -14,7 +15,7 @@ from typing import Any
 
 from ..schema import dumps, validate
 from .html import render_html
-from .junit import write_junit
+from .junit import junit_xml
 from .pdf import write_pdf
 
 RESULTS, JUNIT, HTML, PDF = "results.json", "junit.xml", "index.html", "report.pdf"
@@ -40,6 +41,18 @@ def _case_files(doc: Mapping[str, Any], src: Path) -> list[str]:
     return files
 
 
+def _replace(path: Path, data: bytes) -> Path:
+    """Write ``path`` atomically: a temporary file beside it, then ``os.replace`` (a reader or a kill
+    sees the old file or the new one, never a part)."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
 def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_pdf: bool,
             phase: Callable[[str], None] | None = None) -> dict[str, Path | str]:
     phase = phase or (lambda name: None)
@@ -47,10 +60,10 @@ def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_p
     if not (pdf or keep_old_pdf):
         # a report.pdf of an earlier run next to new results would contradict them
         (out_dir / PDF).unlink(missing_ok=True)
-    (out_dir / RESULTS).write_text(text, encoding="utf-8")
-    out["junit"] = write_junit(doc, out_dir / JUNIT)
+    _replace(out_dir / RESULTS, text.encode("utf-8"))
+    out["junit"] = _replace(out_dir / JUNIT, junit_xml(doc))
     phase(HTML)
-    (out_dir / HTML).write_text(render_html(doc, out_dir), encoding="utf-8")
+    _replace(out_dir / HTML, render_html(doc, out_dir).encode("utf-8"))
     out["html"] = out_dir / HTML
     if pdf:
         phase(PDF)

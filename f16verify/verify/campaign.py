@@ -12,19 +12,21 @@ does not depend on the number of workers or on which member ran where.
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import as_completed
+from contextlib import ExitStack
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from ..errors import F16VerifyError
+from ..errors import F16VerifyError, Interrupted
 from ..schema import FAIL, INFO
 from ..sim import fly_run
 from .cases import Case, Run
 from .metrics import RunContext
 from .runner import evaluate_check
 from .uncertainty import perturbed
+from .workers import worker_pool
 
 CONFIDENCE = 0.95
 WORST_MARGIN = 1e3  # the objective's floor: a margin of -inf (no finite value) counts as -1e3
@@ -216,7 +218,9 @@ def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress
 
     A full record is ``{k, params, passed, reason, checks: [{verdict, value, margin}]}`` with one
     entry per check of the case (in the case's order).  Embedded: chunks on ``jobs`` local
-    processes; ``scheduler``/``workers``: the same chunks on a Dask cluster.
+    processes; ``scheduler``/``workers``: the same chunks on a Dask cluster.  Interrupted (Ctrl-C), the
+    local workers are stopped at once (:mod:`.workers`) and the members that finished are returned, or
+    :class:`~f16verify.errors.Interrupted` is raised when none had.
     """
     ks = list(range(samples))
     size = max(1, math.ceil(samples / max(1, jobs * 4)))
@@ -228,9 +232,9 @@ def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress
     else:
         try:
             if jobs > 1 and len(tasks) > 1:
-                with ProcessPoolExecutor(max_workers=jobs) as pool:
-                    for part in pool.map(_chunk, tasks):
-                        members += part
+                with worker_pool(jobs) as pool:  # an interrupt stops the workers at once
+                    for done in as_completed([pool.submit(_chunk, t) for t in tasks]):
+                        members += done.result()  # in any order: sorted by member below
                         if progress:
                             progress(len(members), samples)
             else:
@@ -241,7 +245,7 @@ def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress
         except KeyboardInterrupt:
             interrupted = True
     if not members:
-        raise F16VerifyError("the campaign was interrupted before any member finished")
+        raise Interrupted(0, samples, "members")
     members.sort(key=lambda m: m["k"])
     return members, interrupted
 
@@ -388,16 +392,13 @@ def worst_case_search(case: Case, seed: int = 0, maxiter: int = 8, popsize: int 
     bounds = [p.bounds() for p in case.uncertainty.parameters]
     objective = _Objective(case, judged)
 
-    pool = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
-    try:
+    with ExitStack() as stack:
+        pool = stack.enter_context(worker_pool(jobs)) if jobs > 1 else None
         # deferred updating either way: one generation at a time, so the search (and its result)
         # is the same on one process (the generation as one batch) and on a pool
         res = differential_evolution(objective, bounds, seed=seed, maxiter=maxiter, popsize=popsize, polish=False,
                                      tol=0.0, updating="deferred", vectorized=pool is None,
                                      workers=pool.map if pool else 1)
-    finally:
-        if pool:
-            pool.shutdown()
     # the worst vector flown again, to read every check's value, margin and verdict there
     best = dict(zip(names, (float(v) for v in res.x)))
     rec = fly_values(case, best)

@@ -4,17 +4,17 @@ from __future__ import annotations
 import datetime as _dt
 import os
 import re
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Callable
 
-from ..errors import CaseError
+from ..errors import CaseError, Interrupted
 from ..registers import inconsistencies, requirements
 from ..schema import SCHEMA
 from . import aggregate
 from .cases import load_case
 from .environment import environment_stamp
 from .runner import run_case
+from .workers import worker_pool
 
 
 def error_record(path: Path, message: str) -> dict:
@@ -81,6 +81,9 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
     failed record; the other cases' records are kept.  ``member`` = (seed, k) flies campaign
     member k of each case instead of the nominal case (:func:`.campaign.member_case`);
     ("values", "NAME=VALUE,...") flies it with those parameter values.
+
+    An interrupt (``KeyboardInterrupt``) stops the workers at once (:mod:`.workers`) and raises
+    :class:`~f16verify.errors.Interrupted` with the number of cases that had finished.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     records: list[dict | None] = [None] * len(paths)
@@ -104,19 +107,22 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
         if progress:
             progress(records[i], done, len(paths))
 
-    if jobs > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir), member)) for i in todo}
+    try:
+        if jobs > 1 and len(todo) > 1:
+            with worker_pool(jobs) as pool:
+                futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir), member)) for i in todo}
+                for i in todo:
+                    try:
+                        outcome = futures[i].result()
+                    except Exception as exc:  # noqa: BLE001 - a worker that died (BrokenProcessPool)
+                        message = f"{paths[i]}: worker process failed: {type(exc).__name__}: {exc}"
+                        outcome = (error_record(paths[i], message), message)
+                    finish(i, outcome)
+        else:
             for i in todo:
-                try:
-                    outcome = futures[i].result()
-                except Exception as exc:  # noqa: BLE001 - a worker that died (BrokenProcessPool)
-                    message = f"{paths[i]}: worker process failed: {type(exc).__name__}: {exc}"
-                    outcome = (error_record(paths[i], message), message)
-                finish(i, outcome)
-    else:
-        for i in todo:
-            finish(i, _run_one((str(paths[i]), str(out_dir), member)))
+                finish(i, _run_one((str(paths[i]), str(out_dir), member)))
+    except KeyboardInterrupt:
+        raise Interrupted(done, len(paths)) from None
     return [r for r in records if r is not None], errors
 
 
