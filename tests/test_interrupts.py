@@ -1,0 +1,264 @@
+"""Interrupts, kills and crashes never leave a mixed report or a worker behind (issue 14, item 4).
+
+The signal tests start the real command line in a subprocess with 2 workers over a few slow
+cases, signal it while the cases run and look at the exit code, stderr, the worker processes
+(Linux /proc) and the bytes of the report that was in the output folder before.
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from f16verify.cli import app
+from f16verify.report import folder as report_folder
+from f16verify.report.folder import MARKER, ReportFolder, is_report_folder
+from f16verify.schema import SCHEMA
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+SLOW = ("T3-6", "X-NZ2-STEP", "X-G3-STEP", "X-SM-S5-5", "S5-5", "X-SM-S5-2")  # ~20 s of work on one core
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the process table in /proc")
+runner = CliRunner()
+
+
+def invoke(*args):
+    r = runner.invoke(app, list(args), env={"CI": "1", "NO_COLOR": "1"})
+    return r.exit_code, r.output
+
+
+def snapshot(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def staging_folders(out: Path) -> list[Path]:
+    return sorted(out.parent.glob(out.name + ".partial-*"))
+
+
+def children(pid: int) -> list[int]:
+    """The live (not zombie) child processes of ``pid``."""
+    found = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            fields = Path(f"/proc/{d}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            found.append(int(d))
+    return found
+
+
+def alive(pids: list[int]) -> list[int]:
+    out = []
+    for pid in pids:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            out.append(pid)
+    return out
+
+
+def wait_gone(pids: list[int], timeout: float) -> list[int]:
+    deadline = time.monotonic() + timeout
+    while alive(pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return alive(pids)
+
+
+def start(args: list[str], cwd: Path) -> tuple[subprocess.Popen, list[int]]:
+    """Start ``f16verify ARGS`` and return it with its 2 workers once they run (and a second more)."""
+    p = subprocess.Popen([sys.executable, "-m", "f16verify.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env={**os.environ, "CI": "1", "NO_COLOR": "1"})
+    deadline = time.monotonic() + 120
+    workers: list[int] = []
+    while len(workers) < 2 and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+        workers = children(p.pid)
+    assert len(workers) >= 2, f"no 2 workers started: {p.communicate()}"
+    time.sleep(1.0)  # the workers are inside their first cases
+    assert p.poll() is None
+    return p, workers
+
+
+@pytest.fixture()
+def slow_folder(tmp_path):
+    folder = tmp_path / "slow"
+    folder.mkdir()
+    for cid in SLOW:
+        shutil.copy(CASES / f"{cid}.toml", folder)
+    return folder
+
+
+@pytest.fixture()
+def old_report(tmp_path):
+    out = tmp_path / "report"
+    assert invoke("run", "PLT-ATM", "--out", str(out))[0] == 0
+    return out, snapshot(out)
+
+
+@linux_only
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupt_stops_a_parallel_run_at_once_and_keeps_the_old_report(tmp_path, slow_folder, old_report,
+                                                                            sig, code):
+    out, before = old_report
+    p, workers = start(["run-all", "--folder", str(slow_folder), "--out", str(out), "--no-pdf", "--jobs", "2"],
+                       tmp_path)
+    t0 = time.monotonic()
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=30)
+    elapsed = time.monotonic() - t0
+    assert p.returncode == code, err
+    assert elapsed < 5.0, f"{elapsed:.1f} s to stop"
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("interrupted: ") and f"of {len(SLOW)} cases finished" in lines[0]
+    assert f"the previous report in {out} is untouched" in lines[0]
+    assert wait_gone(workers, 2.0) == []
+    assert snapshot(out) == before
+    assert staging_folders(out) == []
+
+
+@linux_only
+def test_workers_die_with_a_killed_parent_and_the_next_run_tidies(tmp_path, slow_folder, old_report):
+    out, before = old_report
+    p, workers = start(["run-all", "--folder", str(slow_folder), "--out", str(out), "--no-pdf", "--jobs", "2"],
+                       tmp_path)
+    p.kill()
+    p.communicate(timeout=30)
+    assert wait_gone(workers, 2.0) == [], "workers outlived their killed parent"
+    assert snapshot(out) == before
+    stale = staging_folders(out)
+    assert len(stale) == 1 and (stale[0] / MARKER).is_file() and not is_report_folder(stale[0])
+    assert invoke("run", "PLT-ATM", "--out", str(out))[0] == 0
+    assert staging_folders(out) == []
+
+
+@linux_only
+def test_an_interrupted_campaign_stops_its_workers_at_once(tmp_path):
+    p, workers = start(["campaign", "S5-2", "--samples", "4000", "--jobs", "2"], tmp_path)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 130 and time.monotonic() - t0 < 5.0, err
+    assert "Traceback" not in err and err.strip().splitlines()[0].startswith("interrupted: ")
+    assert wait_gone(workers, 2.0) == []
+
+
+@linux_only
+def test_the_watching_thread_ends_a_worker_whose_parent_was_killed(tmp_path):
+    """The fallback of systems without prctl: the worker's thread sees its parent change."""
+    worker = ("import sys, threading, time\nfrom f16verify.verify.workers import _watch_parent\n"
+              "threading.Thread(target=_watch_parent, args=(int(sys.argv[1]),), daemon=True).start()\n"
+              "print('watching', flush=True)\ntime.sleep(60)\n")
+    parent = ("import os, subprocess, sys, time\n"
+              f"p = subprocess.Popen([sys.executable, '-c', {worker!r}, str(os.getpid())])\n"
+              "print(p.pid, flush=True)\ntime.sleep(60)\n")
+    p = subprocess.Popen([sys.executable, "-c", parent], stdout=subprocess.PIPE, text=True, env=dict(os.environ))
+    child = int(p.stdout.readline())
+    assert p.stdout.readline().strip() == "watching" and alive([child]) == [child]
+    p.kill()
+    p.wait()
+    assert wait_gone([child], 3.0) == []
+
+
+def test_a_crash_while_writing_the_report_leaves_the_old_report(old_report, monkeypatch):
+    from f16verify.report import writer
+
+    out, before = old_report
+
+    def broken(doc, base):
+        raise RuntimeError("renderer crashed")
+
+    monkeypatch.setattr(writer, "render_html", broken)
+    result = runner.invoke(app, ["run", "TAB-04", "--out", str(out)], env={"CI": "1"})
+    assert isinstance(result.exception, RuntimeError)
+    assert snapshot(out) == before and staging_folders(out) == []
+
+    def interrupted(doc, base):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(writer, "render_html", interrupted)
+    code, text = invoke("run", "TAB-04", "--out", str(out))
+    assert code == 130 and f"interrupted while writing the report; the previous report in {out} is untouched" in text
+    assert snapshot(out) == before and staging_folders(out) == []
+
+
+def test_a_new_report_replaces_the_old_ones_files_and_keeps_foreign_ones(old_report):
+    out, before = old_report
+    (out / "notes.txt").write_text("mine")
+    assert (out / "cases" / "PLT-ATM").is_dir()
+    assert invoke("run", "TAB-04", "--out", str(out))[0] == 0
+    doc = json.loads((out / "results.json").read_text())
+    assert [c["id"] for c in doc["cases"]] == ["TAB-04"]
+    assert not (out / "cases" / "PLT-ATM").exists()  # the old run's per-case files do not linger
+    assert (out / "notes.txt").read_text() == "mine"
+    assert not (out / MARKER).exists() and staging_folders(out) == []
+
+
+def test_the_swap_by_two_renames_gives_the_same_report(old_report, monkeypatch):
+    out, _ = old_report
+    monkeypatch.setattr(report_folder, "_exchange", lambda a, b: False)
+    assert invoke("run", "TAB-04", "--out", str(out))[0] == 0
+    assert [c["id"] for c in json.loads((out / "results.json").read_text())["cases"]] == ["TAB-04"]
+    assert staging_folders(out) == []
+
+
+def dead_pid() -> int:
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def fake_report(folder: Path, text: str) -> None:
+    folder.mkdir(parents=True)
+    (folder / "results.json").write_text(json.dumps({"schema": SCHEMA, "text": text}))
+
+
+def test_stale_folders_of_killed_runs_are_tidied_or_restored(tmp_path):
+    out = tmp_path / "r"
+    pid = dead_pid()
+    # a swap by two renames cut in two: the old report beside, none in place -> put back
+    fake_report(tmp_path / f"r.partial-{pid}.old", "previous")
+    (tmp_path / f"r.partial-{pid}").mkdir()
+    (tmp_path / f"r.partial-{pid}" / MARKER).write_text(str(pid))
+    (tmp_path / f"r.partial-{pid}" / "cases").mkdir()
+    # a folder of the same pattern that the tool did not write: left alone
+    (tmp_path / "r.partial-1x").mkdir()
+    (tmp_path / "r.partial-1x" / "keep.txt").write_text("keep")
+    with ReportFolder(out) as folder:
+        assert json.loads((out / "results.json").read_text())["text"] == "previous"
+        assert not (tmp_path / f"r.partial-{pid}").exists() and not (tmp_path / f"r.partial-{pid}.old").exists()
+        assert folder.path.name == f"r.partial-{os.getpid()}" and (folder.path / MARKER).is_file()
+    assert not folder.path.exists()  # left without commit: discarded, the report untouched
+    assert json.loads((out / "results.json").read_text())["text"] == "previous"
+    assert (tmp_path / "r.partial-1x" / "keep.txt").read_text() == "keep"
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda d: (d.mkdir(), (d / "notes.txt").write_text("x")), "is not empty and holds no f16verify report"),
+    (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": "other/1"}')), "holds no f16verify report"),
+    (lambda d: d.write_text("x"), "exists and is not a folder"),
+])
+def test_an_output_folder_that_is_no_report_is_refused(tmp_path, make, words):
+    out = tmp_path / "o"
+    make(out)
+    before = snapshot(tmp_path)
+    code, text = invoke("run", "PLT-ATM", "--out", str(out))
+    assert code == 2 and words in text and "Traceback" not in text
+    assert len(text.strip().splitlines()) == 1
+    assert snapshot(tmp_path) == before and staging_folders(out) == []
+
+
+def test_the_current_folder_is_refused_as_output(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, text = invoke("run", "PLT-ATM", "--out", ".")
+    assert code == 2 and "is the current folder or holds it" in text
+    assert list(tmp_path.iterdir()) == []
