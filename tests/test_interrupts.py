@@ -74,15 +74,35 @@ def wait_gone(pids: list[int], timeout: float) -> list[int]:
     return alive(pids)
 
 
-def start(args: list[str], cwd: Path) -> tuple[subprocess.Popen, list[int]]:
-    """Start ``f16verify ARGS`` and return it with its 2 workers once they run (and a second more)."""
+@pytest.fixture()
+def start():
+    """``start(ARGS, cwd)`` runs ``f16verify ARGS`` and returns it with its 2 workers once they run (and a
+    second more); whatever is left of them when the test ends is killed (a failed test leaves nothing)."""
+    started: list[int] = []
+
+    def launch(args: list[str], cwd: Path) -> tuple[subprocess.Popen, list[int]]:
+        p, workers = _start(args, cwd, started)
+        return p, workers
+
+    yield launch
+    for pid in alive(started):
+        try:
+            if b"f16verify" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+def _start(args: list[str], cwd: Path, started: list[int]) -> tuple[subprocess.Popen, list[int]]:
     p = subprocess.Popen([sys.executable, "-m", "f16verify.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, env={**os.environ, "CI": "1", "NO_COLOR": "1"})
+    started.append(p.pid)
     deadline = time.monotonic() + 120
     workers: list[int] = []
     while len(workers) < 2 and p.poll() is None and time.monotonic() < deadline:
         time.sleep(0.1)
         workers = children(p.pid)
+    started.extend(workers)
     assert len(workers) >= 2, f"no 2 workers started: {p.communicate()}"
     time.sleep(1.0)  # the workers are inside their first cases
     assert p.poll() is None
@@ -107,14 +127,14 @@ def old_report(tmp_path):
 
 @linux_only
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_an_interrupt_stops_a_parallel_run_at_once_and_keeps_the_old_report(tmp_path, slow_folder, old_report,
+def test_an_interrupt_stops_a_parallel_run_at_once_and_keeps_the_old_report(tmp_path, slow_folder, old_report, start,
                                                                             sig, code):
     out, before = old_report
     p, workers = start(["run-all", "--folder", str(slow_folder), "--out", str(out), "--no-pdf", "--jobs", "2"],
                        tmp_path)
     t0 = time.monotonic()
     p.send_signal(sig)
-    _, err = p.communicate(timeout=30)
+    _, err = p.communicate(timeout=15)
     elapsed = time.monotonic() - t0
     assert p.returncode == code, err
     assert elapsed < 5.0, f"{elapsed:.1f} s to stop"
@@ -127,12 +147,12 @@ def test_an_interrupt_stops_a_parallel_run_at_once_and_keeps_the_old_report(tmp_
 
 
 @linux_only
-def test_workers_die_with_a_killed_parent_and_the_next_run_tidies(tmp_path, slow_folder, old_report):
+def test_workers_die_with_a_killed_parent_and_the_next_run_tidies(tmp_path, slow_folder, old_report, start):
     out, before = old_report
     p, workers = start(["run-all", "--folder", str(slow_folder), "--out", str(out), "--no-pdf", "--jobs", "2"],
                        tmp_path)
     p.kill()
-    p.communicate(timeout=30)
+    p.communicate(timeout=15)
     assert wait_gone(workers, 2.0) == [], "workers outlived their killed parent"
     assert snapshot(out) == before
     stale = staging_folders(out)
@@ -142,11 +162,11 @@ def test_workers_die_with_a_killed_parent_and_the_next_run_tidies(tmp_path, slow
 
 
 @linux_only
-def test_an_interrupted_campaign_stops_its_workers_at_once(tmp_path):
+def test_an_interrupted_campaign_stops_its_workers_at_once(tmp_path, start):
     p, workers = start(["campaign", "S5-2", "--samples", "4000", "--jobs", "2"], tmp_path)
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
+    out, err = p.communicate(timeout=15)
     assert p.returncode == 130 and time.monotonic() - t0 < 5.0, err
     assert "Traceback" not in err and err.strip().splitlines()[0].startswith("interrupted: ")
     assert wait_gone(workers, 2.0) == []
@@ -163,10 +183,14 @@ def test_the_watching_thread_ends_a_worker_whose_parent_was_killed(tmp_path):
               "print(p.pid, flush=True)\ntime.sleep(60)\n")
     p = subprocess.Popen([sys.executable, "-c", parent], stdout=subprocess.PIPE, text=True, env=dict(os.environ))
     child = int(p.stdout.readline())
-    assert p.stdout.readline().strip() == "watching" and alive([child]) == [child]
-    p.kill()
-    p.wait()
-    assert wait_gone([child], 3.0) == []
+    try:
+        assert p.stdout.readline().strip() == "watching" and alive([child]) == [child]
+        p.kill()
+        p.wait()
+        assert wait_gone([child], 3.0) == []
+    finally:
+        if alive([child]):
+            os.kill(child, signal.SIGKILL)
 
 
 def test_a_crash_while_writing_the_report_leaves_the_old_report(old_report, monkeypatch):
