@@ -286,3 +286,22 @@ def test_the_current_folder_is_refused_as_output(tmp_path, monkeypatch):
     code, text = invoke("run", "PLT-ATM", "--out", ".")
     assert code == 2 and "is the current folder or holds it" in text
     assert list(tmp_path.iterdir()) == []
+
+
+def test_report_into_another_folder_is_swapped_in_and_refuses_foreign_folders(old_report, tmp_path):
+    out, before = old_report
+    other = tmp_path / "other"
+    assert invoke("run", "TAB-04", "--out", str(other))[0] == 0
+    code, text = invoke("report", str(out / "results.json"), "--out", str(other))
+    assert code == 0, text
+    assert (other / "index.html").read_bytes() == before["index.html"]  # byte-identical re-render
+    assert (other / "junit.xml").read_bytes() == before["junit.xml"]
+    assert not (other / "cases" / "TAB-04").exists() and staging_folders(other) == []
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("x")
+    code, text = invoke("report", str(out / "results.json"), "--out", str(foreign))
+    assert code == 2 and "holds no f16verify report" in text and "Traceback" not in text
+    assert [p.name for p in foreign.iterdir()] == ["notes.txt"] and staging_folders(foreign) == []
+    code, text = invoke("report", str(out / "results.json"))  # in place
+    assert code == 0 and snapshot(out) == before

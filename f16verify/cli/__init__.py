@@ -219,6 +219,8 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
            pdf: bool = typer.Option(False, "--pdf/--no-pdf", help="also write report.pdf (needs the 'pdf' extra)")
            ) -> None:
     """Re-render the report from results.json without re-running anything."""
+    from ..errors import OutputFolderError
+    from ..report.folder import ReportFolder
     from ..report.writer import RESULTS, rerender
 
     if results_json.is_dir():
@@ -229,7 +231,13 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
         fail(f"{results_json}: no such file or folder")
     check_output_folder(out if out is not None else results_json.parent)
     try:
-        written = rerender(results_json, out, pdf=pdf)
+        if out is None or out.resolve() == results_json.resolve().parent:
+            written = rerender(results_json, out, pdf=pdf)  # in place: file by file, each replaced atomically
+        else:  # another folder: staged beside it and swapped in, as a run does
+            with ReportFolder(out) as folder:
+                written = folder.commit(rerender(results_json, folder.path, pdf=pdf))
+    except OutputFolderError as exc:
+        fail(f"--out {exc}")
     except (ValueError, KeyError, F16VerifyError) as exc:
         fail(f"{results_json}: not a results document: {exc}")
     typer.echo(f"report: {Path(written['html']).resolve()}")
