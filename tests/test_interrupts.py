@@ -176,7 +176,7 @@ def test_an_interrupted_campaign_stops_its_workers_at_once(tmp_path, start):
 def test_the_watching_thread_ends_a_worker_whose_parent_was_killed(tmp_path):
     """The fallback of systems without prctl: the worker's thread sees its parent change."""
     worker = ("import sys, threading, time\nfrom f16verify.verify.workers import _watch_parent\n"
-              "threading.Thread(target=_watch_parent, args=(int(sys.argv[1]),), daemon=True).start()\n"
+              "threading.Thread(target=_watch_parent, args=(int(sys.argv[1]), int(sys.argv[1])), daemon=True).start()\n"
               "print('watching', flush=True)\ntime.sleep(60)\n")
     parent = ("import os, subprocess, sys, time\n"
               f"p = subprocess.Popen([sys.executable, '-c', {worker!r}, str(os.getpid())])\n"
@@ -211,7 +211,7 @@ def test_a_crash_while_writing_the_report_leaves_the_old_report(old_report, monk
 
     monkeypatch.setattr(writer, "render_html", interrupted)
     code, text = invoke("run", "TAB-04", "--out", str(out))
-    assert code == 130 and f"interrupted while writing the report; the previous report in {out} is untouched" in text
+    assert code == 130 and f"interrupted; the previous report in {out} is untouched" in text
     assert snapshot(out) == before and staging_folders(out) == []
 
 

@@ -94,8 +94,9 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
 
     check_output_folder(out)  # before any case runs
     kept = f"the previous report in {out} is untouched" if is_report_folder(out) else f"nothing was written to {out}"
+    folder = ReportFolder(out)
     try:
-        with ReportFolder(out) as folder:
+        with folder:
             _run_into(paths, folder, pdf, jobs, member)
     except OutputFolderError as exc:
         fail(f"--out {exc}")
@@ -103,7 +104,8 @@ def _run_and_report(paths, out: Path, pdf: bool, jobs: int, member=None) -> None
         typer.echo(f"interrupted: {exc.finished} of {exc.total} {exc.what} finished; {kept}", err=True)
         raise typer.Exit(interrupt_code()) from None
     except KeyboardInterrupt:
-        typer.echo(f"interrupted while writing the report; {kept}", err=True)
+        done = f"the new report is in {out}" if folder.committed else kept
+        typer.echo(f"interrupted; {done}", err=True)
         raise typer.Exit(interrupt_code()) from None
 
 

@@ -66,8 +66,11 @@ def check_target(out: Path) -> None:
         return
     if not out.is_dir():
         raise OutputFolderError(f"{out} exists and is not a folder")
-    here = Path.cwd().resolve()
-    if here == out.resolve() or here.is_relative_to(out.resolve()):
+    try:
+        here = Path.cwd().resolve()
+    except OSError:  # the current folder was deleted
+        here = None
+    if here is not None and (here == out.resolve() or here.is_relative_to(out.resolve())):
         raise OutputFolderError(f"{out} is the current folder or holds it: a report replaces its folder, "
                                 "give another one")
     with os.scandir(out) as entries:
@@ -228,5 +231,7 @@ class ReportFolder:
         for key, value in (written or {}).items():
             if isinstance(value, Path) and value.is_relative_to(self.path):
                 value = self.out / value.relative_to(self.path)
+            elif isinstance(value, str):  # a message naming a written file (the PDF's)
+                value = value.replace(str(self.path), str(self.out))
             out[key] = value
         return out

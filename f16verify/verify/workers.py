@@ -27,16 +27,30 @@ WATCH_INTERVAL = 0.5  # [s] how often the fallback thread looks at the parent
 STOP_GRACE = 1.0  # [s] a terminated worker's time to end before it is killed
 
 
-def _watch_parent(parent: int) -> None:
-    """End this process as soon as its parent is gone (it is re-parented: another ``getppid()``)."""
-    while True:
-        if os.getppid() != parent:
-            os._exit(1)
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _watch_parent(ppid: int, owner: int) -> None:
+    """End this process as soon as its parent ``ppid`` is gone (it is re-parented) or ``owner`` ended."""
+    while os.getppid() == ppid and _alive(owner):
         time.sleep(WATCH_INTERVAL)
+    os._exit(1)
 
 
-def die_with_parent(parent: int) -> str:
-    """Make this process end when ``parent`` (its parent's pid) ends; returns how: ``"prctl"`` or ``"watch"``."""
+def die_with_parent(owner: int) -> str:
+    """Make this process end when its parent ends; returns how: ``"prctl"`` or ``"watch"``.
+
+    ``owner`` is the pid of the process that made the pool: the parent itself (start method fork),
+    or the parent of a fork server (which ends with its owner, and so its children with it).
+    """
+    ppid = os.getppid()
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
@@ -44,18 +58,18 @@ def die_with_parent(parent: int) -> str:
         except (OSError, AttributeError):
             ok = False
         if ok:
-            if os.getppid() != parent:  # the parent died before the request took effect
+            if os.getppid() != ppid or not _alive(owner):  # the parent died before the request took effect
                 os._exit(1)
             return "prctl"
-    threading.Thread(target=_watch_parent, args=(parent,), name="f16verify-parent-watch", daemon=True).start()
+    threading.Thread(target=_watch_parent, args=(ppid, owner), name="f16verify-parent-watch", daemon=True).start()
     return "watch"
 
 
-def init_worker(parent: int) -> None:
-    """The initializer of every worker process (see the module docstring)."""
+def init_worker(owner: int) -> None:
+    """The initializer of every worker process (see the module docstring); ``owner``: the pool's process."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    die_with_parent(parent)
+    die_with_parent(owner)
 
 
 def stop_pool(pool: ProcessPoolExecutor, grace: float = STOP_GRACE) -> None:
