@@ -203,13 +203,36 @@ def _dask_members(tasks: list, scheduler: str | None, workers: int | None, progr
                         progress(len(members), n)
             except KeyboardInterrupt:
                 interrupted = True
-                client.cancel(futures)
+                if cluster is not None:  # our own cluster: its workers are ended now, not after their chunk
+                    _end_local_workers(cluster)
+                else:
+                    client.cancel(futures)
         finally:
             client.close()
     finally:
         if cluster is not None:
             cluster.close()
     return members, interrupted
+
+
+def _end_local_workers(cluster) -> None:
+    """Kill the worker processes of our own Dask LocalCluster (a chunk in a compiled batch cannot be
+    cancelled; the nannies would wait 4 s for it), quietly: the interrupt is reported in one line."""
+    import logging
+    import os
+    import signal
+
+    from distributed.core import Status
+
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    for nanny in list(cluster.workers.values()):
+        nanny.status = Status.closing_gracefully  # the nanny closes after its worker's end, no restart
+        pid = getattr(getattr(nanny, "process", None), "pid", None)
+        if pid:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
 
 
 def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress=None,
