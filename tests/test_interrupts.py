@@ -305,3 +305,31 @@ def test_report_into_another_folder_is_swapped_in_and_refuses_foreign_folders(ol
     assert [p.name for p in foreign.iterdir()] == ["notes.txt"] and staging_folders(foreign) == []
     code, text = invoke("report", str(out / "results.json"))  # in place
     assert code == 0 and snapshot(out) == before
+
+
+def test_an_interrupt_of_a_run_in_one_process_says_how_far_it_got(tmp_path, monkeypatch):
+    from f16verify.errors import Interrupted
+    from f16verify.verify import suite
+
+    real = suite.run_case
+
+    def run_case(case, out):
+        if case.id == "TAB-04":
+            raise KeyboardInterrupt
+        return real(case, out)
+
+    monkeypatch.setattr(suite, "run_case", run_case)
+    with pytest.raises(Interrupted) as caught:
+        suite.run_cases([CASES / "PLT-ATM.toml", CASES / "TAB-04.toml", CASES / "T-ACT-2.toml"], tmp_path, jobs=1)
+    assert (caught.value.finished, caught.value.total) == (1, 3)
+
+
+def test_an_interrupted_campaign_inside_a_run_stops_the_run(monkeypatch):
+    from f16verify.verify import campaign_record
+    from f16verify.verify.cases import load_case
+
+    monkeypatch.setattr(campaign_record, "fly_members", lambda case, n, seed: ([{"k": 0}], True))
+    case = load_case(CASES / "S5-2.toml")
+    assert case.uncertainty is not None
+    with pytest.raises(KeyboardInterrupt):
+        campaign_record.add_campaign({"checks": [], "status": "completed"}, case, Path("unused"))
