@@ -17,6 +17,7 @@ import pytest
 from typer.testing import CliRunner
 
 from f16verify.cli import app
+from f16verify.errors import Interrupted
 from f16verify.report import folder as report_folder
 from f16verify.report.folder import MARKER, ReportFolder, is_report_folder
 from f16verify.schema import SCHEMA
@@ -170,6 +171,9 @@ def test_an_interrupted_campaign_stops_its_workers_at_once(tmp_path, start):
     assert p.returncode == 130 and time.monotonic() - t0 < 5.0, err
     assert "Traceback" not in err and err.strip().splitlines()[0].startswith("interrupted: ")
     assert wait_gone(workers, 2.0) == []
+    if "0 of 4000 members finished" in err:  # else the report of the members that finished is written
+        assert len(err.strip().splitlines()) == 1 and "nothing was written to reports/campaign" in err
+        assert list((tmp_path / "reports").iterdir()) == []  # no report, no staging folder left
 
 
 @linux_only
@@ -308,7 +312,6 @@ def test_report_into_another_folder_is_swapped_in_and_refuses_foreign_folders(ol
 
 
 def test_an_interrupt_of_a_run_in_one_process_says_how_far_it_got(tmp_path, monkeypatch):
-    from f16verify.errors import Interrupted
     from f16verify.verify import suite
 
     real = suite.run_case
@@ -324,12 +327,15 @@ def test_an_interrupt_of_a_run_in_one_process_says_how_far_it_got(tmp_path, monk
     assert (caught.value.finished, caught.value.total) == (1, 3)
 
 
-def test_an_interrupted_campaign_inside_a_run_stops_the_run(monkeypatch):
-    from f16verify.verify import campaign_record
-    from f16verify.verify.cases import load_case
+def test_an_interrupted_campaign_inside_a_run_stops_the_run(tmp_path, monkeypatch):
+    """In one process a Ctrl-C during a case's campaign stops the run (the campaign command keeps
+    the members that finished; a run-all does not go on to the next case)."""
+    from f16verify.verify import campaign_record, suite
 
-    monkeypatch.setattr(campaign_record, "fly_members", lambda case, n, seed: ([{"k": 0}], True))
-    case = load_case(CASES / "S5-2.toml")
-    assert case.uncertainty is not None
-    with pytest.raises(KeyboardInterrupt):
-        campaign_record.add_campaign({"checks": [], "status": "completed"}, case, Path("unused"))
+    def interrupted(record, case, case_dir, **kw):
+        return {**record, "campaign": {"interrupted": True}}
+
+    monkeypatch.setattr(campaign_record, "add_campaign", interrupted)
+    with pytest.raises(Interrupted) as caught:
+        suite.run_cases([CASES / "PLT-ATM.toml", CASES / "S5-2.toml", CASES / "TAB-04.toml"], tmp_path, jobs=1)
+    assert (caught.value.finished, caught.value.total) == (1, 3)

@@ -9,7 +9,9 @@ Examples::
 
 Exit codes: 0 the pass rate of every check that passes nominally has a lower bound that reaches the
 case's target (and a worst-case search found no failing vector), 1 not, 2 a usage or input error
-(one line on stderr).
+(one line on stderr), 130 interrupted (Ctrl-C; 143 SIGTERM): the report of the members that
+finished, or one line and the previous report untouched when none had.  The report is staged
+beside --out and swapped in at the end, as run-all's.
 """
 from __future__ import annotations
 
@@ -22,7 +24,7 @@ import typer
 from ..errors import F16VerifyError
 from ..schema import to_json_value
 from . import text
-from .exits import check_output_folder, fail
+from .exits import check_output_folder, fail, interrupt_code
 
 
 def _print(result: dict) -> None:
@@ -114,6 +116,8 @@ def register(app: typer.Typer) -> None:
         import datetime as dt
         import time
 
+        from ..errors import Interrupted, OutputFolderError
+        from ..report.folder import ReportFolder, is_report_folder
         from ..report.writer import write_report
         from ..verify.cases import load_case, resolve
         from ..verify.suite import build_document, campaign_case
@@ -134,11 +138,21 @@ def register(app: typer.Typer) -> None:
             if search and (maxiter or popsize or own is None):
                 base = own or WorstCaseSpec()
                 search = WorstCaseSpec(maxiter or base.maxiter, popsize or base.popsize)
-            record = _with_progress(
-                lambda progress: campaign_case(path, out, samples=samples, seed=seed, jobs=jobs, progress=progress,
-                                               scheduler=scheduler, workers=workers, worst_case=search or False),
-                samples or c.uncertainty.samples)
-            written = write_report(build_document([record], started, time.perf_counter() - t0), out)
+            kept = (f"the previous report in {out} is untouched" if is_report_folder(out)
+                    else f"nothing was written to {out}")
+            with ReportFolder(out) as folder:  # staged beside `out`, swapped in at the end (as run-all)
+                record = _with_progress(
+                    lambda progress: campaign_case(path, folder.path, samples=samples, seed=seed, jobs=jobs,
+                                                   progress=progress, scheduler=scheduler, workers=workers,
+                                                   worst_case=search or False),
+                    samples or c.uncertainty.samples)
+                written = folder.commit(write_report(build_document([record], started, time.perf_counter() - t0),
+                                                     folder.path))
+        except OutputFolderError as exc:
+            fail(f"--out {exc}")
+        except Interrupted as exc:  # before any member finished
+            typer.echo(f"{exc}; {kept}", err=True)
+            raise typer.Exit(interrupt_code()) from None
         except F16VerifyError as exc:
             fail(str(exc))
         result = record.get("campaign", {})
@@ -149,4 +163,6 @@ def register(app: typer.Typer) -> None:
         else:
             _print(result)
             text.echo(f"  report: {written['html']}")
+        if result.get("interrupted"):  # the rates of the members that finished: no verdict on the campaign
+            raise typer.Exit(interrupt_code())
         raise typer.Exit(0 if result["passed"] else 1)

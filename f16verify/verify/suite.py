@@ -53,6 +53,8 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
             from .campaign_record import add_campaign
 
             record = add_campaign(record, case, Path(out) / "cases" / case.id)
+            if record.get("campaign", {}).get("interrupted"):  # a Ctrl-C stops the run, not only this campaign
+                raise KeyboardInterrupt
         return record, None
     except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
         message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
