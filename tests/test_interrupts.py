@@ -273,7 +273,7 @@ def test_stale_folders_of_killed_runs_are_tidied_or_restored(tmp_path):
 @pytest.mark.parametrize("make, words", [
     (lambda d: (d.mkdir(), (d / "notes.txt").write_text("x")), "is not empty and holds no f16verify report"),
     (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": "other/1"}')), "holds no f16verify report"),
-    (lambda d: d.write_text("x"), "exists and is not a folder"),
+    (lambda d: d.write_text("x"), "is a file, not a folder"),  # cli.exits.check_output_folder
 ])
 def test_an_output_folder_that_is_no_report_is_refused(tmp_path, make, words):
     out = tmp_path / "o"
@@ -339,3 +339,17 @@ def test_an_interrupted_campaign_inside_a_run_stops_the_run(tmp_path, monkeypatc
     with pytest.raises(Interrupted) as caught:
         suite.run_cases([CASES / "PLT-ATM.toml", CASES / "S5-2.toml", CASES / "TAB-04.toml"], tmp_path, jobs=1)
     assert (caught.value.finished, caught.value.total) == (1, 3)
+
+
+def test_report_folder_refuses_what_it_may_not_replace(tmp_path):
+    from f16verify.errors import OutputFolderError
+
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "a.txt").write_text("x")
+    for target, words in ((tmp_path / "file", "exists and is not a folder"),
+                          (tmp_path / "other", "holds no f16verify report")):
+        with pytest.raises(OutputFolderError, match=words):
+            with ReportFolder(target):
+                pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "other"]
