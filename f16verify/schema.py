@@ -2,7 +2,7 @@
 
 The document is written by :mod:`f16verify.verify` and read by :mod:`f16verify.report`; this
 module is what both agree on (``docs/results-schema.md`` describes every key).  It imports
-nothing of the package, so either side can use it without depending on the other.
+nothing of the package but the errors, so either side can use it without depending on the other.
 """
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+from .errors import F16VerifyError
 
 SCHEMA = "f16verify-results/1"
 
@@ -24,15 +26,15 @@ NOT_TESTED = "NOT TESTED"
 #: how the runs of a case ended
 CASE_STATUSES = ("completed", "stopped", "error")
 
-#: the top-level keys every document has
-REQUIRED_KEYS = ("schema", "tool", "environment", "started", "wall_time_s", "summary", "requirements", "cases",
-                 "findings")
-#: the keys of a case record a reader relies on, with their types
-CASE_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "status": str, "verdict": str, "checks": list,
-             "figures": list, "tables": list, "setup": dict, "requirements": list, "thesis_refs": list,
-             "findings": list}
-#: the keys of a check record a reader relies on, with their types
-CHECK_KEYS = {"requirement": str, "name": str, "verdict": str, "comparator": str, "unit": str}
+class ResultsError(F16VerifyError, ValueError):
+    """A results document (results.json) that cannot be read or is not of this schema (one line)."""
+
+
+#: the JSON Schema of the document (a subset of draft 2020-12 that :func:`validate` implements)
+SCHEMA_FILE = Path(__file__).with_name("data") / "results.schema.json"
+#: the keywords of JSON Schema that :func:`validate` implements (a schema file using another is refused)
+KEYWORDS = frozenset({"$schema", "$id", "$defs", "$ref", "title", "description", "type", "required", "properties",
+                      "additionalProperties", "items", "enum", "const", "minimum", "minLength"})
 
 
 def status_fails(status: str, n_checks: int) -> bool:
@@ -97,41 +99,113 @@ def dumps(doc: Mapping[str, Any]) -> str:
     return json.dumps(to_json_value(doc), sort_keys=True, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def validate(doc: Mapping[str, Any]) -> None:
-    """Check that ``doc`` is a results document of this schema.
+def json_schema() -> dict:
+    """The JSON Schema of the results document (:data:`SCHEMA_FILE`), read once."""
+    global _SCHEMA_CACHE
+    if _SCHEMA_CACHE is None:
+        schema = json.loads(SCHEMA_FILE.read_text(encoding="utf-8"))
+        unknown = sorted(_keywords(schema) - KEYWORDS)
+        if unknown:
+            raise RuntimeError(f"{SCHEMA_FILE}: keywords {', '.join(unknown)} are not implemented by schema.validate")
+        _SCHEMA_CACHE = schema
+    return _SCHEMA_CACHE
+
+
+_SCHEMA_CACHE: dict | None = None
+
+
+def _keywords(schema: Any) -> set[str]:
+    """Every keyword a schema uses (the names under properties and $defs are no keywords)."""
+    if not isinstance(schema, dict):
+        return set()
+    out = set(schema)
+    for key, sub in schema.items():
+        if key in ("properties", "$defs"):
+            for s in sub.values():
+                out |= _keywords(s)
+        elif key in ("items", "additionalProperties"):
+            out |= _keywords(sub)
+    return out
+
+
+_JSON_TYPES = {"object": lambda v: isinstance(v, dict), "array": lambda v: isinstance(v, list),
+               "string": lambda v: isinstance(v, str), "boolean": lambda v: isinstance(v, bool),
+               "null": lambda v: v is None,
+               "integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
+               "number": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+
+def _shown(value: Any) -> str:
+    text = json.dumps(value, ensure_ascii=False) if isinstance(value, (str, int, float, bool, type(None))) \
+        else type(value).__name__ if not isinstance(value, (dict, list)) else ("an object" if isinstance(value, dict)
+                                                                              else "an array")
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _check(schema: dict, value: Any, where: str, root: dict) -> str | None:
+    """The first violation of ``schema`` by ``value`` (a JSON value) as ``where: problem``, or None."""
+    if "$ref" in schema:
+        ref = schema["$ref"]
+        if not ref.startswith("#/$defs/"):
+            raise RuntimeError(f"unsupported $ref {ref!r}")
+        schema = root["$defs"][ref.removeprefix("#/$defs/")]
+    here = where or "results document"
+    if "const" in schema and value != schema["const"]:
+        return f"{here}: {_shown(value)}, expected {_shown(schema['const'])}"
+    if "enum" in schema and not any(value == e and type(value) is type(e) for e in schema["enum"]):
+        return f"{here}: {_shown(value)} is not one of {', '.join(map(str, schema['enum']))}"
+    if "type" in schema:
+        types = [schema["type"]] if isinstance(schema["type"], str) else schema["type"]
+        if not any(_JSON_TYPES[t](value) for t in types):
+            return f"{here}: {_shown(value)}, expected {' or '.join(types)}"
+    if "minimum" in schema and _JSON_TYPES["number"](value) and value < schema["minimum"]:
+        return f"{here}: {value!r} is below the minimum {schema['minimum']}"
+    if "minLength" in schema and isinstance(value, str) and len(value) < schema["minLength"]:
+        return f"{here}: shorter than {schema['minLength']} character(s)"
+    if isinstance(value, dict):
+        for key in schema.get("required", ()):
+            if key not in value:
+                return f"{here} lacks {key!r}"
+        props = schema.get("properties", {})
+        extra = schema.get("additionalProperties", True)
+        for key, sub in value.items():
+            inner = f"{where}.{key}" if where else str(key)
+            if key in props:
+                problem = _check(props[key], sub, inner, root)
+            elif isinstance(extra, dict):
+                problem = _check(extra, sub, inner, root)
+            elif extra is False:
+                problem = f"{inner}: unknown key"
+            else:
+                problem = None
+            if problem:
+                return problem
+    if isinstance(value, list) and "items" in schema:
+        for i, item in enumerate(value):
+            label = f"{where}[{i}]"
+            if isinstance(item, dict) and isinstance(item.get("id"), str):
+                label += f" ({item['id'][:40]})"
+            problem = _check(schema["items"], item, label, root)
+            if problem:
+                return problem
+    return None
+
+
+def validate(doc: Any) -> None:
+    """Check that ``doc`` (plain JSON values, e.g. from :func:`json.loads`) is a results document of this
+    schema: the JSON Schema :data:`SCHEMA_FILE`.
 
     Raises
     ------
     ValueError
-        Naming the first problem: not an object, another schema, a missing top-level key, a
-        case or check record without a key of :data:`CASE_KEYS` / :data:`CHECK_KEYS`, with a
-        value of another type or with an unknown verdict or status.
+        One line naming the first problem and where it is: not an object, another schema, a missing key, a
+        value of another type, an unknown verdict, status, kind or comparator.
     """
-    if not isinstance(doc, Mapping):
-        raise ValueError(f"a results document is a JSON object, not {type(doc).__name__}")
+    if not isinstance(doc, dict):
+        raise ValueError(f"a results document is a JSON object, not {_shown(doc)}")
     if doc.get("schema") != SCHEMA:
-        raise ValueError(f"unsupported results schema {doc.get('schema')!r}; expected {SCHEMA!r}")
-    missing = [k for k in REQUIRED_KEYS if k not in doc]
-    if missing:
-        raise ValueError("results document lacks " + ", ".join(missing))
-    if not isinstance(doc["cases"], list):
-        raise ValueError("'cases' is not a list")
-    for i, case in enumerate(doc["cases"]):
-        where = f"cases[{i}]" + (f" ({case.get('id')})" if isinstance(case, Mapping) and "id" in case else "")
-        _validate_record(case, CASE_KEYS, where)
-        if case["verdict"] not in VERDICTS or case["status"] not in CASE_STATUSES:
-            raise ValueError(f"{where}: unknown verdict {case['verdict']!r} or status {case['status']!r}")
-        for j, check in enumerate(case["checks"]):
-            _validate_record(check, CHECK_KEYS, f"{where}.checks[{j}]")
-            if check["verdict"] not in VERDICTS:
-                raise ValueError(f"{where}.checks[{j}]: unknown verdict {check['verdict']!r}")
-
-
-def _validate_record(record: Any, keys: Mapping[str, type], where: str) -> None:
-    if not isinstance(record, Mapping):
-        raise ValueError(f"{where} is not an object")
-    for key, typ in keys.items():
-        if key not in record:
-            raise ValueError(f"{where} lacks {key!r}")
-        if not isinstance(record[key], typ):
-            raise ValueError(f"{where}.{key} is not a {typ.__name__}")
+        raise ValueError(f"unsupported results schema {doc.get('schema')!r:.60}; expected {SCHEMA!r}")
+    schema = json_schema()
+    problem = _check(schema, doc, "", schema)
+    if problem:
+        raise ValueError(problem)

@@ -99,7 +99,7 @@ def test_run_all_keeps_good_results_when_one_case_is_invalid(tmp_path):
 
 
 def test_report_on_json_that_is_no_results_document(tmp_path):
-    for text, words in (("[]", "a results document is a JSON object, not list"),
+    for text, words in (("[]", "a results document is a JSON object, not an array"),
                         ('{"schema": "f16verify-results/1"}', "results document lacks")):
         p = tmp_path / "r.json"
         p.write_text(text)

@@ -16,7 +16,7 @@ PACKAGE = "f16verify"
 ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 
 # the top-level modules below every sub-package: they import nothing of the package but errors
-BOTTOM = ("errors", "schema", "registers", "_jit")
+BOTTOM = ("errors", "schema", "registers", "_jit", "files")
 # sub-package -> the parts of the package it must not import
 FORBIDDEN = {  # below verify nothing knows verdicts (schema); the numerical core reads no registers either
     "plant": {"fcs", "sim", "analysis", "verify", "report", "cli", "schema", "registers"},
@@ -25,8 +25,8 @@ FORBIDDEN = {  # below verify nothing knows verdicts (schema); the numerical cor
     "analysis": {"verify", "report", "cli", "schema"},
     "verify": {"report", "cli"},
 }
-# what the report may import: only the schema of the results document, the registers and itself
-REPORT_ALLOWED = {"report", "schema", "registers"}
+# what the report may import: only the schema of the results document, the registers, the safe file reader and itself
+REPORT_ALLOWED = {"report", "schema", "registers", "files"}
 
 
 def module_name(path: Path) -> str:

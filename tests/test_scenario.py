@@ -54,7 +54,7 @@ def test_simulate_builds_the_same_scenario_that_fly_flies():
     (dict(duration=-1.0), r"duration must be positive"),
     (dict(duration=float("nan")), r"duration must be a finite number"),
     (dict(substeps=0), r"substeps must be an integer >= 1"),
-    (dict(duration=1e6, dt=0.02), r"more than 2,000,000"),
+    (dict(duration=1e6, dt=0.02), r"more than the limit of 2,000,000; .* F16VERIFY_MAX_STEPS"),
     (dict(derivative_mode="cubic"), r"unknown derivative mode 'cubic'"),
     (dict(inversion="magic"), r"unknown inversion method"),
     (dict(rd2_integrator_on="x"), r"unknown rd2_integrator_on"),

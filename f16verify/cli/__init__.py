@@ -186,7 +186,9 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
         fail(f"{results_json}: no such file")
     try:
         written = rerender(results_json, out, pdf=pdf)
-    except (ValueError, KeyError, F16VerifyError) as exc:
+    except F16VerifyError as exc:  # it names the file and the problem
+        fail(str(exc))
+    except (ValueError, KeyError) as exc:
         fail(f"{results_json}: not a results document: {exc}")
     for name, path in written.items():
         typer.echo(f"  {name}: {path}")

@@ -26,9 +26,12 @@ _NAMES = {
 }
 
 
-def describe(code: int, value: float) -> str:
-    """One-line reason for a status code."""
+def describe(code: int, value: float, names: tuple[str, ...] = ()) -> str:
+    """One-line reason for a status code; for a non-finite stop whose ``value`` is the index of the first
+    non-finite state variable (a kernel's report), ``names`` names it."""
     if code == NOT_FINITE:
+        if names and math.isfinite(value) and 0 <= value < len(names) and value == int(value):
+            return f"the state became NaN or infinite (divergence): {names[int(value)]} first"
         return "the state became NaN or infinite (divergence)"
     return str(status_error(code, value))
 
@@ -42,5 +45,8 @@ def raise_for_status(code: int, value: float) -> None:
     if code == OK:
         return
     if code == NOT_FINITE:
-        raise EnvelopeError("state", math.nan, -math.inf, math.inf)
+        exc = EnvelopeError("state", math.nan, -math.inf, math.inf)
+        exc.args = ("a value of the model became NaN or infinite: "
+                    f"{'no finite value' if not math.isfinite(value) else f'{value:.6g}'} where a finite one is needed",)
+        raise exc
     raise status_error(code, value)

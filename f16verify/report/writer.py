@@ -12,12 +12,43 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..schema import dumps, validate
+from ..files import limit_from_env, read_bytes
+from ..schema import ResultsError, dumps, validate
 from .html import render_html
 from .junit import write_junit
 from .pdf import write_pdf
 
 RESULTS, JUNIT, HTML, PDF = "results.json", "junit.xml", "index.html", "report.pdf"
+MAX_RESULTS_MB = 200  # the largest results.json read by default [MiB]
+MAX_RESULTS_MB_VARIABLE = "F16VERIFY_MAX_RESULTS_MB"
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is no JSON number (results.json is strict JSON)")
+
+
+def read_document(results_json: Path) -> dict[str, Any]:
+    """The validated results document of the file ``results_json``.
+
+    Raises
+    ------
+    ResultsError
+        One line: not a regular file, larger than the limit (``F16VERIFY_MAX_RESULTS_MB``), not UTF-8,
+        not strict JSON, nested too deeply, or not of the schema (:func:`~f16verify.schema.validate`).
+    """
+    limit = limit_from_env(MAX_RESULTS_MB_VARIABLE, MAX_RESULTS_MB) * 2**20
+    data = read_bytes(results_json, limit, "results document", ResultsError,
+                      f"raise the limit with {MAX_RESULTS_MB_VARIABLE}=<MiB>")
+    try:
+        doc = json.loads(data.decode("utf-8"), parse_constant=_no_constant)
+        validate(doc)
+    except UnicodeDecodeError as exc:
+        raise ResultsError(f"{results_json}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except RecursionError:
+        raise ResultsError(f"{results_json}: not a results document: nested too deeply") from None
+    except ValueError as exc:  # json.JSONDecodeError too
+        raise ResultsError(f"{results_json}: not a results document: {exc}") from None
+    return doc
 
 
 def referenced_files(doc: Mapping[str, Any]) -> list[str]:
@@ -67,10 +98,11 @@ def write_report(doc: Mapping[str, Any], out_dir: Path, pdf: bool = False) -> di
     report.pdf left in ``out_dir`` by an earlier run is removed when no new one is written.
     """
     out_dir = Path(out_dir)
-    validate(doc)
-    out_dir.mkdir(parents=True, exist_ok=True)
     text = dumps(doc)
-    return _render(json.loads(text), text, out_dir, pdf, keep_old_pdf=False)
+    plain = json.loads(text)
+    validate(plain)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return _render(plain, text, out_dir, pdf, keep_old_pdf=False)
 
 
 def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False) -> dict[str, Path | str]:
@@ -84,8 +116,7 @@ def rerender(results_json: Path, out_dir: Path | None = None, pdf: bool = False)
     results_json = Path(results_json)
     src = results_json.resolve().parent
     out_dir = Path(out_dir) if out_dir is not None else src
-    doc = json.loads(results_json.read_text(encoding="utf-8"))
-    validate(doc)
+    doc = read_document(results_json)
     out_dir.mkdir(parents=True, exist_ok=True)
     missing = []
     if out_dir.resolve() == src:

@@ -25,7 +25,7 @@ from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.actuators import ActuatorParams, actuator_clamp, actuator_derivative, effective_rate
 from ..plant.tables import AeroTables, EngineTables
-from .rk4 import STAGE_C, combine, stage_state
+from .rk4 import STAGE_C, combine, first_nonfinite, stage_state
 
 I_ETA, I_ETA_RATE, I_DTH, I_DTH_RATE = range(AC.N_STATE, AC.N_STATE + 4)
 I_CTRL = AC.N_STATE + 4
@@ -181,8 +181,8 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
         t = k * dt
         st, bad, eta_cmd, dth_cmd, ok = closed_loop_derivative(xs, cmds[k, 0], m, eta_prev, qv[0], qv[1], y,
                                                                slot_log[k], kk[0])
-        if st != E.OK:
-            return RunStatus(k - 1, st, bad, t, flags)
+        if st != E.OK:  # a non-finite stop reports the index of the first non-finite state (-1: none)
+            return RunStatus(k - 1, st, first_nonfinite(xs) if st == E.NOT_FINITE else bad, t, flags)
         _log_row(log[k], t, xs, plant_record(m, qv[0], qv[1]), eta_cmd, dth_cmd, m, ok)
         if not ok:
             flags += 1
@@ -194,9 +194,9 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
             st, bad, eta_prev, _, _ = closed_loop_derivative(tmp, cmds[k, 1 if stage < 2 else 2], m, eta_prev, qv[0],
                                                              qv[1], y, scratch_log, kk[stage + 1])
             if st != E.OK:
-                return RunStatus(k, st, bad, t + dt, flags)
+                return RunStatus(k, st, first_nonfinite(tmp) if st == E.NOT_FINITE else bad, t + dt, flags)
         if not combine(xs, kk, dt):
-            return RunStatus(k, E.NOT_FINITE, math.nan, t + dt, flags)
+            return RunStatus(k, E.NOT_FINITE, first_nonfinite(xs), t + dt, flags)
         xs[I_ETA], xs[I_ETA_RATE] = actuator_clamp(xs[I_ETA], xs[I_ETA_RATE], m.elevator)
         xs[I_DTH], xs[I_DTH_RATE] = actuator_clamp(xs[I_DTH], xs[I_DTH_RATE], m.throttle)
     return RunStatus(n_steps, E.OK, 0.0, 0.0, flags)

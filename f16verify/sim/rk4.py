@@ -17,6 +17,15 @@ def stage_state(x, k_prev, c, dt, out):
 
 
 @njit
+def first_nonfinite(x):
+    """The index of the first NaN or infinite entry of ``x`` (-1: all finite), as a float for a status value."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return float(i)
+    return -1.0
+
+
+@njit
 def combine(x, k, dt):
     """x += dt/6 (k0 + 2 k1 + 2 k2 + k3) for the stage derivatives ``k[0..3]``; False on a non-finite result."""
     finite = True

@@ -21,7 +21,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
-from ..errors import UsageError
+from ..errors import F16VerifyError, UsageError
+from ..files import limit_from_env
 from ..fcs.controller import EMPTY_SLOT, EXTERNAL, N_SLOTS, SLOT_VELOCITY, LoopSlot, loop_slot
 from ..fcs.error_controller import RD2_INTEGRATOR
 from ..fcs.inversion import INVERSION_METHODS
@@ -32,7 +33,8 @@ from ..plant.aircraft import F16
 from ..plant.trim import A08, FlightCondition, TrimPoint
 from .signals import Signal
 
-MAX_STEPS = 2_000_000  # integration steps of one run at most (its log is held in memory)
+MAX_STEPS = 2_000_000  # integration steps of one run at most by default (its log is held in memory)
+MAX_STEPS_VARIABLE = "F16VERIFY_MAX_STEPS"  # the environment variable that raises (or lowers) it
 RATE_MODES = {"implicit": 0, "none": 1, "difference": 2}  # elevator rate in the chapter-3 laws
 
 
@@ -80,6 +82,11 @@ class Command:
     signal: Signal
     relative: bool = True
 
+    def __post_init__(self):
+        if not isinstance(self.signal, Signal):
+            raise UsageError(f"a command's signal must be a Signal (f16verify.sim.signals), not {type(self.signal).__name__}")
+        _flag("relative", self.relative)
+
 
 @dataclass(frozen=True)
 class LoopSettings:
@@ -99,9 +106,15 @@ def _finite(name: str, value: Any, positive: bool = False) -> float:
 
 
 def _one_of(name: str, value: Any, valid: Mapping | Sequence) -> str:
-    if value not in valid:
+    if not isinstance(value, str) or value not in valid:
         raise UsageError(f"unknown {name} {value!r}; valid: {', '.join(valid)}")
     return value
+
+
+def _mapping(name: str, value: Any) -> dict:
+    if not isinstance(value, Mapping):
+        raise UsageError(f"{name} must be a mapping (loop id -> ...), not {type(value).__name__} {value!r:.60}")
+    return dict(value)
 
 
 def _flag(name: str, value: Any) -> bool:
@@ -111,10 +124,18 @@ def _flag(name: str, value: Any) -> bool:
 
 
 def _steps(duration: float, h: float, what: str) -> int:
-    n = int(round(duration / h))
-    if n > MAX_STEPS:
-        raise UsageError(f"{what}: {duration:g} s at {h:g} s is {n:,} steps, more than {MAX_STEPS:,}; "
-                         "shorten the run or raise the step")
+    """The steps of ``duration`` at step ``h``; at least 1 and at most the bound (``F16VERIFY_MAX_STEPS``)."""
+    try:
+        limit = limit_from_env(MAX_STEPS_VARIABLE, MAX_STEPS)
+    except F16VerifyError as exc:
+        raise UsageError(str(exc)) from None
+    ratio = duration / h
+    if not math.isfinite(ratio) or ratio > limit + 0.5:
+        raise UsageError(f"{what}: {duration:g} s at {h:g} s is {ratio:,.0f} steps, more than the limit of {limit:,}; "
+                         f"shorten the run, raise the step, or raise the limit with {MAX_STEPS_VARIABLE}=<steps>")
+    n = int(round(ratio))
+    if n < 1:
+        raise UsageError(f"{what}: {duration:g} s at {h:g} s is no step at all; the run needs at least one step")
     return n
 
 
@@ -311,7 +332,10 @@ class Scenario(ModelSetup):
     def __post_init__(self):
         super().__post_init__()
         set_ = object.__setattr__
-        loops = (self.loops,) if isinstance(self.loops, str) else tuple(self.loops)
+        loops = (self.loops,) if isinstance(self.loops, str) else self.loops
+        if not isinstance(loops, (tuple, list)) or not all(isinstance(lid, str) for lid in loops):
+            raise UsageError(f"loops must be loop ids (strings), not {loops!r:.60}; valid loops: {', '.join(LOOP_IDS)}")
+        loops = tuple(loops)
         set_(self, "loops", loops)
         chain, velocity = resolve_loops(loops)
         set_(self, "chain", chain)
@@ -349,7 +373,7 @@ class Scenario(ModelSetup):
         set_(self, "external", external)
         set_(self, "slot_of", Frozen(slot_of))
         commands = {}
-        for key, cmd in dict(self.commands).items():
+        for key, cmd in _mapping("commands", self.commands).items():
             if key not in external:
                 raise UsageError(f"command for {key!r} but the externally commanded loops are "
                                  f"{', '.join(external) or 'none'}")
@@ -358,6 +382,8 @@ class Scenario(ModelSetup):
             commands[key] = cmd
         set_(self, "commands", Frozen(commands))
         pch = self.pch
+        if not isinstance(pch, (bool, Mapping)):
+            raise UsageError(f"pch must be true/false or a mapping loop id -> true/false, not {pch!r}")
         if not isinstance(pch, bool):
             pch = dict(pch)
             _known_keys("pch", pch, flown)
@@ -365,11 +391,11 @@ class Scenario(ModelSetup):
                 _flag(f"pch.{k}", v)
             pch = Frozen(pch)
             set_(self, "pch", pch)
-        gains = {k: Frozen({n: _finite(f"gains.{k}.{n}", g) for n, g in dict(v).items()})
-                 for k, v in dict(self.gains).items()}
+        gains = {k: Frozen({n: _finite(f"gains.{k}.{n}", g) for n, g in _mapping(f"gains.{k}", v).items()})
+                 for k, v in _mapping("gains", self.gains).items()}
         _known_keys("gains", gains, flown)
         set_(self, "gains", Frozen(gains))
-        rms = dict(self.reference_models)
+        rms = _mapping("reference_models", self.reference_models)
         _known_keys("reference_models", rms, flown)
         for k, rm in rms.items():
             if not isinstance(rm, ReferenceModel):

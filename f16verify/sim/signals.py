@@ -6,7 +6,7 @@ round-trips through a plain dict (the case files use that form).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import ClassVar
 
 import numpy as np
@@ -14,9 +14,32 @@ import numpy as np
 from ..errors import UsageError
 
 
+def _finite(signal: str, name: str, value, positive: bool = False) -> float:
+    """A signal parameter checked: a finite number (positive if asked), else a one-line :class:`UsageError`."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value):
+        raise UsageError(f"signal {signal!r}: {name} must be a finite number, not {value!r}")
+    if positive and value <= 0:
+        raise UsageError(f"signal {signal!r}: {name} must be positive, not {value!r}")
+    return float(value)
+
+
 @dataclass(frozen=True)
 class Signal:
     kind: ClassVar[str] = ""
+    _positive: ClassVar[tuple[str, ...]] = ()  # parameters that must be positive
+
+    def __post_init__(self):
+        """Every numeric parameter finite (the positive ones positive), every list one of finite numbers."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None and f.default is None:  # an optional parameter not given
+                continue
+            if isinstance(value, (tuple, list)):
+                for i, v in enumerate(value):
+                    _finite(self.kind, f"{f.name}[{i}]", v)
+            else:
+                _finite(self.kind, f.name, value, f.name in self._positive)
 
     def __call__(self, t):
         raise NotImplementedError
@@ -51,6 +74,7 @@ class MultiStep(Signal):
     initial: float = 0.0
 
     def __post_init__(self):
+        super().__post_init__()
         if len(self.times) != len(self.values):
             raise UsageError("multistep: 'times' and 'values' must have the same length")
         if any(b < a for a, b in zip(self.times, self.times[1:])):
@@ -86,6 +110,7 @@ class Chirp(Signal):
     """Linear sweep A sin(2 pi (f0 t' + (f1 - f0) t'^2 / (2 tf))) for 0 <= t' = t - start <= tf (A-12)."""
 
     kind: ClassVar[str] = "chirp"
+    _positive: ClassVar[tuple[str, ...]] = ("duration",)
     amplitude: float = 1.0
     f0: float = 0.1
     f1: float = 1.0
@@ -131,7 +156,7 @@ def from_dict(d: dict) -> Signal:
     """Build a signal from ``{"kind": ..., **parameters}``."""
     d = dict(d)
     kind = d.pop("kind", None)
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise UsageError(f"unknown signal kind {kind!r}; valid kinds: {', '.join(KINDS)}")
     cls = KINDS[kind]
     names = set(cls.__dataclass_fields__)
@@ -141,5 +166,7 @@ def from_dict(d: dict) -> Signal:
                          f"valid: {', '.join(sorted(names))}")
     for key in ("times", "values"):
         if key in d:
-            d[key] = tuple(float(x) for x in d[key])
+            if not isinstance(d[key], (list, tuple)):
+                raise UsageError(f"signal {kind!r}: {key} must be a list of numbers, not {d[key]!r:.60}")
+            d[key] = tuple(_finite(kind, f"{key}[{i}]", x) for i, x in enumerate(d[key]))
     return cls(**d)

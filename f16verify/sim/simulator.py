@@ -137,7 +137,7 @@ def result_of(scenario: Scenario, prepared: Prepared, log: np.ndarray, slot_log:
             "loops": list(scenario.slot_of), "inversion_flags": int(status.inversion_flags)}
     if status.code != E.OK:
         return SimulationResult(sig, STOPPED, f"stopped at t = {status.time:.3f} s: "
-                                + E.describe(status.code, status.value), float(status.time), meta)
+                                + E.describe(status.code, status.value, K.STATE_NAMES), float(status.time), meta)
     return SimulationResult(sig, COMPLETED, "", None, meta)
 
 
@@ -186,13 +186,18 @@ def build_scenario(loops: Sequence[str] | str, commands: Mapping[str, Signal | C
                    commands_relative: bool | Mapping[str, bool] = True, **options: Any) -> Scenario:
     """The :class:`~f16verify.sim.scenario.Scenario` that :func:`simulate` flies."""
     check_options(Scenario, options, ("loops", "commands"), "simulation")
+    if commands is not None and not isinstance(commands, Mapping):
+        raise UsageError(f"commands must be a mapping loop id -> signal, not {type(commands).__name__}")
     cmds = {}
     for lid, cmd in (commands or {}).items():
         if isinstance(cmd, Command):
             cmds[lid] = cmd
             continue
+        if not isinstance(commands_relative, (bool, Mapping)):
+            raise UsageError(f"commands_relative must be true/false or a mapping loop id -> true/false, "
+                             f"not {commands_relative!r:.60}")
         rel = commands_relative if isinstance(commands_relative, bool) else bool(commands_relative.get(lid, True))
         cmds[lid] = Command(cmd, rel)
     if "duration" not in options:
         raise UsageError("simulate needs a duration [s]")
-    return Scenario(loops=tuple([loops] if isinstance(loops, str) else loops), commands=cmds, **options)
+    return Scenario(loops=loops, commands=cmds, **options)  # the Scenario checks the loops

@@ -8,21 +8,33 @@ the problem (:class:`~f16verify.errors.CaseError`).
 """
 from __future__ import annotations
 
+import inspect
+import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import CaseError
-from .setups import build_setup
+from ..errors import CaseError, F16VerifyError
+from ..files import read_bytes
+from .setups import SETUP_KEYS, build_setup
 from .toml_schema import Ctx as _Ctx
+from .toml_schema import ListOf
 from .toml_schema import check_keys as _check_keys
+from .toml_schema import plain as _plain
+from .toml_schema import text as _text
 from .units import factor
 
 KINDS = ("analysis", "actuator", "inversion", "simulation")
-TOP_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "thesis_refs": list, "requirements": list,
-            "assumptions": list, "findings": list, "section": str, "setup": dict, "runs": list, "checks": list,
-            "uncertainty": dict}
+#: a case id and a run name: a safe file name (they name the folder cases/<id>/ and the files of a run)
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+=-]{0,63}")
+MAX_CASE_BYTES = 1_000_000  # the largest case file read [bytes]
+#: the longest accepted text of these keys [characters] (any other string: toml_schema.MAX_TEXT)
+TEXT_LIMITS = {"title": 200, "section": 100, "name": 300, "thesis_refs": 100, "assumptions": 100}
+TOP_KEYS = {"id": str, "title": str, "kind": str, "purpose": str, "thesis_refs": ListOf(str),
+            "requirements": ListOf(str), "assumptions": ListOf(str), "findings": ListOf(str), "section": str,
+            "setup": dict, "runs": list, "checks": list, "uncertainty": dict}
 REQUIRED_TOP = ("id", "title", "kind", "purpose", "requirements", "setup", "checks")
 CHECK_KEYS = {"requirement": str, "name": str, "metric": str, "run": str, "comparator": str, "threshold": object,
               "unit": str, "reference": object, "expected_deviation": str, "note": str, "params": dict}
@@ -117,29 +129,132 @@ def _check_expected_deviation(ctx: _Ctx, where: str, text: str) -> None:
         raise ctx.error(where, f"unknown inconsistency {', '.join(unknown)} (not in the spec register)")
 
 
-def load_case(path: str | Path) -> Case:
-    """Read and validate one case file."""
+def read_toml(path: str | Path) -> dict:
+    """The TOML table of the case file ``path``: a regular UTF-8 file of at most :data:`MAX_CASE_BYTES`.
+
+    Raises
+    ------
+    CaseError
+        One line: no such file, not a regular file, too large, not UTF-8, malformed or too deeply nested TOML.
+    """
     path = Path(path)
-    ctx = _Ctx(path)
+    data = read_bytes(path, MAX_CASE_BYTES, "case file", CaseError)
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise CaseError(f"{path}: no such case file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(f"{path}: malformed TOML: {exc}") from None
+        return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as exc:
         raise CaseError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise CaseError(f"{path}: cannot be read: {exc.strerror or exc}") from None
-    return case_from_dict(raw, ctx)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: malformed TOML: {exc}") from None
+    except RecursionError:
+        raise CaseError(f"{path}: malformed TOML: arrays or tables nested too deeply") from None
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _check_params(ctx: _Ctx, where: str, name: str, params: dict, durations: dict[str, float | None],
+                  run: str | None) -> None:
+    """The parameters of metric ``name``: known to the metric (unless it takes any), of the type of their
+    default, a ``window`` [t0, t1] inside the run, a metric of a metric (``ratio``, ...) checked in turn."""
+    from .metrics import METRICS
+
+    fn = METRICS[name]
+    spec = list(inspect.signature(fn).parameters.values())[1:]  # after ctx
+    any_key = any(p.kind is p.VAR_KEYWORD for p in spec)
+    named = {p.name: p for p in spec if p.kind is not p.VAR_KEYWORD}
+    for key, p in named.items():
+        if p.default is p.empty and key not in params:
+            raise ctx.error(f"{where}.{key}", f"metric {name} needs the parameter {key!r}")
+    for key, value in params.items():
+        w = f"{where}.{key}"
+        if key not in named:
+            if any_key:
+                continue
+            valid = ", ".join(n for n in named if n != "run") or "none"
+            raise ctx.error(w, f"metric {name} has no parameter {key!r}; its parameters: {valid}")
+        p = named[key]
+        if key == "run":
+            if value not in durations:
+                raise ctx.error(w, f"no run named {value!r:.60}; runs: {', '.join(durations)}")
+            run = value
+        elif p.annotation in (dict, "dict"):  # a metric of a metric: { metric = "...", its parameters }
+            if not isinstance(value, dict) or not isinstance(value.get("metric"), str) \
+                    or value["metric"] not in METRICS:
+                raise ctx.error(w, f"expected a table {{ metric = NAME, parameters ... }} naming a known metric, "
+                                   f"got {value!r:.80}")
+            sub = {k: v for k, v in value.items() if k != "metric"}
+            _check_params(ctx, w, value["metric"], sub, durations, run)
+        elif key == "window":
+            if not (isinstance(value, list) and len(value) == 2 and all(map(_number, value))
+                    and value[0] <= value[1]):
+                raise ctx.error(w, f"expected [t0, t1] in s with t0 <= t1, got {value!r:.80}")
+            duration = durations.get(run) if run is not None else next(iter(durations.values()), None)
+            if duration is not None and value[0] > duration:
+                raise ctx.error(w, f"starts at {value[0]:g} s, after the end of the run ({duration:g} s)")
+        elif isinstance(p.default, bool):
+            if not isinstance(value, bool):
+                raise ctx.error(w, f"expected true/false, got {value!r:.60}")
+        elif isinstance(p.default, (int, float)):
+            if not _number(value):
+                raise ctx.error(w, f"expected a finite number, got {value!r:.60}")
+        elif isinstance(p.default, str):
+            if not isinstance(value, str):
+                raise ctx.error(w, f"expected a string, got {value!r:.60}")
+        elif key == "step_index":
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ctx.error(w, f"expected an integer >= 0, got {value!r:.60}")
+        elif not (_number(value) or isinstance(value, (str, bool))
+                  or (isinstance(value, list) and all(map(_number, value)))):
+            raise ctx.error(w, f"expected a finite number, a string or a list of numbers, got {value!r:.60}")
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate one case file.
+
+    Raises
+    ------
+    CaseError
+        The first problem, as one line naming the file, the key and the problem.
+    """
+    path = Path(path)
+    return case_from_dict(read_toml(path), _Ctx(path))
+
+
+def check_name(ctx: _Ctx, where: str, value: Any) -> str:
+    """A case id or run name: a string matching :data:`NAME_PATTERN` (a safe file name)."""
+    if not isinstance(value, str) or not NAME_PATTERN.fullmatch(value):
+        raise ctx.error(where, f"{value!r:.80} is not a valid name: 1-64 letters, digits and . _ + = -, "
+                               "starting with a letter or digit")
+    return value
 
 
 def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
+    """Validate the table of a case file into a :class:`Case` (one :class:`CaseError` line per problem)."""
     ctx = ctx or _Ctx("<case>")
+    try:
+        return _case_from_dict(raw, ctx)
+    except F16VerifyError:
+        raise
+    except RecursionError:
+        raise ctx.error("<top>", "nested too deeply") from None
+
+
+def _case_from_dict(raw: dict, ctx: _Ctx) -> Case:
+    if not isinstance(raw, dict):
+        raise ctx.error("<top>", f"expected a table, got {type(raw).__name__}")
+    _plain(ctx, "", raw)
     top = _check_keys(ctx, "", raw, TOP_KEYS)
     for key in REQUIRED_TOP:
         if key not in top:
             raise ctx.error(key, "missing required key")
+    check_name(ctx, "id", top["id"])
+    for key, limit in TEXT_LIMITS.items():
+        if isinstance(top.get(key), str):
+            _text(ctx, key, top[key], limit)
+        elif isinstance(top.get(key), list):
+            for i, item in enumerate(top[key]):
+                _text(ctx, f"{key}[{i}]", item, limit)
     kind = top["kind"]
     if kind not in KINDS:
         raise ctx.error("kind", f"unknown kind {kind!r}; valid kinds: {', '.join(KINDS)}")
@@ -149,21 +264,37 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
     for i, req in enumerate(top["requirements"]):
         if req not in known:
             raise ctx.error(f"requirements[{i}]", f"unknown requirement id {req!r} (spec Sec. 10)")
-    base = dict(top["setup"])
+    base = _check_keys(ctx, "setup", dict(top["setup"]), SETUP_KEYS[kind])
     runs = []
+    if "runs" in top and not top["runs"]:
+        raise ctx.error("runs", "an empty list of runs; leave 'runs' out for one run of [setup]")
     overrides = top.get("runs") or [{"name": "main"}]
     for i, ov in enumerate(overrides):
         if not isinstance(ov, dict) or "name" not in ov:
             raise ctx.error(f"runs[{i}]", "each run needs a 'name'")
-        merged = {**base, **{k: v for k, v in ov.items() if k != "name"}}
-        if isinstance(base.get("commands"), dict) and isinstance(ov.get("commands"), dict):
-            merged["commands"] = {**base["commands"], **ov["commands"]}
-        runs.append(Run(str(ov["name"]), build_setup(ctx, kind, f"runs[{i}]" if "runs" in top else "setup", merged)))
+        check_name(ctx, f"runs[{i}].name", ov["name"])
+        changes = _check_keys(ctx, f"runs[{i}]", {k: v for k, v in ov.items() if k != "name"}, SETUP_KEYS[kind])
+        merged = {**base, **changes}
+        if isinstance(base.get("commands"), dict) and isinstance(changes.get("commands"), dict):
+            merged["commands"] = {**base["commands"], **changes["commands"]}
+        runs.append(Run(ov["name"], build_setup(ctx, kind, f"runs[{i}]" if "runs" in top else "setup", merged)))
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise ctx.error("runs", "run names must be unique")
+    if "runs" in top:  # a [setup] value that every run replaces is never flown: it would mislead the reader
+        for key in base:
+            if key != "commands" and all(key in ov for ov in overrides):
+                raise ctx.error(f"setup.{key}", "every run overrides it, so it is never used; remove it from [setup]")
+    if kind != "analysis":
+        from ..sim.runs import check_log_memory
+
+        try:
+            check_log_memory([r.scenario for r in runs], "runs" if "runs" in top else "setup")
+        except F16VerifyError as exc:
+            raise CaseError(f"{ctx.path}: {exc}") from None
     from .metrics import METRICS, is_procedure_value
 
+    durations = {r.name: getattr(r.scenario, "duration", None) for r in runs}
     checks = []
     for i, c in enumerate(top["checks"]):
         where = f"checks[{i}]"
@@ -173,6 +304,7 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
         for key in ("requirement", "name", "metric"):
             if key not in c:
                 raise ctx.error(f"{where}.{key}", "missing required key")
+        _text(ctx, f"{where}.name", c["name"], TEXT_LIMITS["name"])
         if c["requirement"] not in known:
             raise ctx.error(f"{where}.requirement", f"unknown requirement id {c['requirement']!r}")
         if c["requirement"] not in top["requirements"]:
@@ -196,6 +328,12 @@ def case_from_dict(raw: dict, ctx: _Ctx | None = None) -> Case:
         if "expected_deviation" in c:
             _check_expected_deviation(ctx, f"{where}.expected_deviation", c["expected_deviation"])
         factor(c.get("unit", ""), f"{ctx.path}: {where}.unit: ")
+        if not is_procedure_value(metric):
+            _check_params(ctx, f"{where}.params", metric, c.get("params", {}), durations, c.get("run"))
+        if not (c.get("reference") is None or isinstance(c["reference"], (str, bool)) or _number(c["reference"])
+                or (isinstance(c["reference"], list) and all(_number(v) or isinstance(v, str) for v in c["reference"]))):
+            raise ctx.error(f"{where}.reference", f"expected a published value: a number, a string or a list of "
+                                                  f"them, got {c['reference']!r:.60}")
         checks.append(CheckSpec(c["requirement"], c["name"], metric, c.get("run"), comparator, c.get("threshold"),
                                 c.get("unit", ""), c.get("reference"), c.get("expected_deviation"), c.get("note", ""),
                                 dict(c.get("params", {}))))
@@ -226,8 +364,8 @@ SECTION_ORDER = ("Plant (thesis ch. 2)", "Actuators (thesis §2.2)", "Inversion 
 
 def _order_key(path: Path) -> tuple[int, str]:
     try:
-        section = tomllib.loads(path.read_text()).get("section", "")
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+        section = read_toml(path).get("section", "")
+    except CaseError:  # an unreadable file sorts last; loading it reports the problem
         section = ""
     rank = SECTION_ORDER.index(section) if section in SECTION_ORDER else len(SECTION_ORDER)
     return rank, path.stem
@@ -241,6 +379,8 @@ def discover(folder: Path | None = None) -> list[Path]:
 def resolve(spec: str, folder: Path | None = None) -> Path:
     """A case id or a path to a case file -> the file path."""
     p = Path(spec)
+    if "\0" in spec:
+        raise CaseError(f"{spec!r}: a case id or file name has no NUL character")
     if p.suffix == ".toml" or p.exists():
         if not p.exists():
             raise CaseError(f"{spec}: no such case file")
@@ -250,9 +390,9 @@ def resolve(spec: str, folder: Path | None = None) -> Path:
             return f
     for f in discover(folder):
         try:
-            if tomllib.loads(f.read_text()).get("id") == spec:
+            if read_toml(f).get("id") == spec:
                 return f
-        except tomllib.TOMLDecodeError:
+        except CaseError:
             continue
     known = ", ".join(f.stem for f in discover(folder))
     raise CaseError(f"unknown case {spec!r}; known cases: {known}")

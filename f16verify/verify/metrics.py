@@ -360,6 +360,8 @@ def compute(ctx: RunContext, name: str, run: str | None, params: dict) -> Any:
         raise CaseError(f"metric {name}: {exc}") from None
     except KeyError as exc:
         raise CaseError(f"metric {name}: {exc.args[0]}") from None
+    except (ValueError, ArithmeticError, IndexError) as exc:  # e.g. no sample in a window, no step to measure
+        raise CaseError(f"metric {name} cannot be computed on this run ({type(exc).__name__}: {exc})") from None
 
 
 @metric

@@ -8,7 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Callable
 
-from ..errors import CaseError
+from ..errors import CaseError, F16VerifyError
 from ..registers import inconsistencies, requirements
 from ..schema import SCHEMA
 from . import aggregate
@@ -49,7 +49,7 @@ def _run_one(args: tuple) -> tuple[dict, str | None]:
     try:
         return run_case(_load(path, member), Path(out)), None
     except Exception as exc:  # noqa: BLE001 - never lose the other cases' results
-        message = f"{path}: {exc}" if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
+        message = str(exc) if isinstance(exc, CaseError) else f"{path}: {type(exc).__name__}: {exc}"
         return error_record(Path(path), message), message
 
 
@@ -67,11 +67,15 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
     records: list[dict | None] = [None] * len(paths)
     errors: list[str] = []
     todo = []
+    seen: dict[str, Path] = {}  # case id -> the file that has it (ids name the output folders cases/<id>/)
     for i, p in enumerate(paths):
         try:
-            load_case(p)
+            case_id = load_case(p).id
+            if case_id in seen:
+                raise CaseError(f"{p}: id: {case_id!r} is the id of {seen[case_id]} too; ids are unique in a run")
+            seen[case_id] = p
             todo.append(i)
-        except CaseError as exc:
+        except F16VerifyError as exc:
             errors.append(str(exc))
             records[i] = error_record(p, str(exc))
     done = len(paths) - len(todo)

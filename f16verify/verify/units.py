@@ -32,6 +32,9 @@ def display_unit(output: str, derivative: int = 0) -> tuple[str, float]:
 
 
 def factor(unit: str, where: str = "") -> float:
+    """The factor from ``unit`` to SI / rad; ``where`` prefixes the message of an unknown unit."""
+    if not isinstance(unit, str):
+        raise CaseError(f"{where}expected a unit name (a string), got {type(unit).__name__} {unit!r:.60}")
     try:
         return UNITS[unit]
     except KeyError:
