@@ -448,3 +448,12 @@ def test_names_are_one_pattern():
     assert NAME_PATTERN.fullmatch("S5-2") and NAME_PATTERN.fullmatch("hs=1e-3") and NAME_PATTERN.fullmatch("a+b")
     for bad in ("", ".", "..", "../x", "a/b", "-x", "a" * 65, "a b", "é"):
         assert not NAME_PATTERN.fullmatch(bad), bad
+
+
+def test_analysis_keys_no_procedure_reads_are_rejected(tmp_path):
+    text = (REPO / "cases" / "PLT-ATM.toml").read_text()
+    with pytest.raises(CaseError, match="setup.loops: procedure atmosphere_model does not read it"):
+        load_case(write(tmp_path, text.replace("[setup]\n", '[setup]\nloops = ["q1"]\n')))
+    runs = '\n[[runs]]\nname = "a"\n\n[[runs]]\nname = "b"\n'
+    with pytest.raises(CaseError, match="runs: an analysis case computes its procedure once"):
+        load_case(write(tmp_path, text.replace("\n[[checks]]", runs + "\n[[checks]]", 1)))

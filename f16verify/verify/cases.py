@@ -5,6 +5,14 @@ A case names the experiment (thesis figures/tables, requirement ids, assumptions
 or an analysis procedure) and its checks (metric, comparator, threshold with unit, requirement
 id, published reference).  Every problem is reported as one line naming the file, the key and
 the problem (:class:`~f16verify.errors.CaseError`).
+
+Everything is validated here, when the file is loaded, before anything runs: only a regular
+file of at most :data:`MAX_CASE_BYTES` is read; the TOML's structure (nesting, TOML dates, text
+lengths), every key's type and range, the options' allowed values (by the run objects of
+:mod:`f16verify.sim.scenario`), the runs' overrides, the metrics' parameters and the size of
+the runs' logs; the id and the run names are safe file names (:data:`NAME_PATTERN`).  A key
+that nothing would read (a ``[setup]`` value every run overrides, ``loops`` of a procedure
+that ignores them) is an error too.
 """
 from __future__ import annotations
 
@@ -266,6 +274,8 @@ def _case_from_dict(raw: dict, ctx: _Ctx) -> Case:
             raise ctx.error(f"requirements[{i}]", f"unknown requirement id {req!r} (spec Sec. 10)")
     base = _check_keys(ctx, "setup", dict(top["setup"]), SETUP_KEYS[kind])
     runs = []
+    if kind == "analysis" and len(top.get("runs") or ()) > 1:
+        raise ctx.error("runs", "an analysis case computes its procedure once: one run at most")
     if "runs" in top and not top["runs"]:
         raise ctx.error("runs", "an empty list of runs; leave 'runs' out for one run of [setup]")
     overrides = top.get("runs") or [{"name": "main"}]

@@ -54,6 +54,7 @@ SETUP_KEYS = {
 }
 # analysis keys that only the procedures named here read (any other procedure rejects them)
 CLOSED_LOOP_PROCEDURES = ("envelope_clearance",)
+LOOPS_PROCEDURES = ("stability", "designed_stability")  # the procedures that read ``loops``
 GRID_KEYS = {"speeds": list, "altitudes": list}
 REQUIRED_SETUP = {"simulation": ("loops", "duration"), "inversion": ("loop", "nu", "sample_time", "duration"),
                   "actuator": ("amplitude", "duration"), "analysis": ("procedure",)}
@@ -247,6 +248,9 @@ def build_setup(ctx: Ctx, kind: str, where: str, setup: dict):
             raise ctx.error(f"{where}.procedure", f"unknown procedure {t['procedure']!r}; valid: "
                                                   f"{', '.join(sorted(PROCEDURES))}")
         loops = tuple(_loop_id(ctx, f"{where}.loops[{i}]", lid) for i, lid in enumerate(t.get("loops", [])))
+        if "loops" in t and t["procedure"] not in LOOPS_PROCEDURES:
+            raise ctx.error(f"{where}.loops", f"procedure {t['procedure']} does not read it; only "
+                                              f"{', '.join(LOOPS_PROCEDURES)} do")
         extra = [k for k in ("closed_loop", "grid") if k in t]
         if extra and t["procedure"] not in CLOSED_LOOP_PROCEDURES:
             raise ctx.error(f"{where}.{extra[0]}", f"only the procedures {', '.join(CLOSED_LOOP_PROCEDURES)} read it")
