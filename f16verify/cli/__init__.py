@@ -182,9 +182,7 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
     """Re-render the report from results.json without re-running anything."""
     from ..report.writer import rerender
 
-    if not results_json.is_file():
-        fail(f"{results_json}: no such file")
-    try:
+    try:  # rerender reads regular files only (a FIFO or a device is refused, never waited on)
         written = rerender(results_json, out, pdf=pdf)
     except F16VerifyError as exc:  # it names the file and the problem
         fail(str(exc))
