@@ -457,3 +457,14 @@ def test_analysis_keys_no_procedure_reads_are_rejected(tmp_path):
     runs = '\n[[runs]]\nname = "a"\n\n[[runs]]\nname = "b"\n'
     with pytest.raises(CaseError, match="runs: an analysis case computes its procedure once"):
         load_case(write(tmp_path, text.replace("\n[[checks]]", runs + "\n[[checks]]", 1)))
+
+
+@pytest.mark.parametrize("setup, words", [
+    ({"amplitude": 1.0, "duration": 1.0, "initial": 9e18}, "initial 9e+18 is outside the elevator travel"),
+    ({"amplitude": 0.0, "duration": 1.0}, "amplitude 0 is no step"),
+    ({"amplitude": 1.0, "duration": 1.0, "t_step": 2.0}, "t_step 2 s must lie in [0, duration = 1 s)"),
+])
+def test_actuator_steps_that_cannot_be_measured_are_load_errors(tmp_path, setup, words):
+    with pytest.raises(CaseError) as info:
+        load_case(write(tmp_path, case_text(setup={**setup, "unit": "rad"})))
+    assert words in str(info.value)

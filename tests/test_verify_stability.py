@@ -169,7 +169,7 @@ def test_check_errors_are_one_line(check, words):
 
 def test_procedure_values_need_an_analysis_case():
     raw = _analysis_case(comparator="<", threshold=1.0)
-    raw.update(kind="actuator", setup={"amplitude": 1.0, "duration": 1.0})
+    raw.update(kind="actuator", setup={"amplitude": 1.0, "duration": 2.0})
     with pytest.raises(CaseError, match="procedure values exist in analysis cases only"):
         case_from_dict(raw)
 

@@ -535,6 +535,13 @@ class ActuatorTest:
         for name in ("duration", "dt"):
             object.__setattr__(self, name, _finite(name, getattr(self, name), positive=True))
         _steps(self.duration, self.dt, "duration")
+        act = self.model
+        if not act.u_min <= self.initial <= act.u_max:  # the actuator starts inside its travel
+            raise UsageError(f"initial {self.initial:g} is outside the {act.name} travel [{act.u_min:g}, {act.u_max:g}]")
+        if self.amplitude == 0.0:
+            raise UsageError("amplitude 0 is no step")
+        if not 0.0 <= self.t_step < self.duration:
+            raise UsageError(f"t_step {self.t_step:g} s must lie in [0, duration = {self.duration:g} s)")
 
     @property
     def model(self) -> Actuator:
