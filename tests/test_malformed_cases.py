@@ -468,3 +468,20 @@ def test_actuator_steps_that_cannot_be_measured_are_load_errors(tmp_path, setup,
     with pytest.raises(CaseError) as info:
         load_case(write(tmp_path, case_text(setup={**setup, "unit": "rad"})))
     assert words in str(info.value)
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: __import__("f16verify.plant", fromlist=["trim"]).trim("x", 150.0, 5000.0), "trim needs an F16 model"),
+    (lambda: __import__("f16verify.plant", fromlist=["trim"]).trim(
+        __import__("f16verify.plant", fromlist=["F16"]).F16(), 150.0, 5000.0, math.nan), "gamma must be a finite"),
+    (lambda: __import__("f16verify.plant", fromlist=["F16"]).F16(variant="x"), "unknown aerodynamic data variant"),
+    (lambda: __import__("f16verify.plant", fromlist=["F16"]).F16(surface=["x"]), "unknown table surface"),
+    (lambda: __import__("f16verify.sim", fromlist=["fly"]).fly("x"), "fly needs a Scenario"),
+    (lambda: __import__("f16verify.sim", fromlist=["fly_run"]).fly_run("x"), "not a run object"),
+    (lambda: __import__("f16verify.sim", fromlist=["InversionScenario"]).InversionScenario(
+        loop=["q1"], nu=S.Constant(0.0), sample_time=1e-3, duration=1.0), "unknown loop ['q1']"),
+])
+def test_api_entry_points_raise_usage_errors(call, words):
+    with pytest.raises(UsageError) as info:
+        call()
+    assert words in str(info.value) and "\n" not in str(info.value)

@@ -178,7 +178,7 @@ def loop(loop_id: str) -> LoopSpec:
     """The registry entry of ``loop_id``; a :class:`UsageError` lists the valid ids otherwise."""
     try:
         return _registry()[loop_id]
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: an unhashable id (a list)
         raise UsageError(f"unknown loop {loop_id!r}; valid loops: {', '.join(LOOP_IDS)}") from None
 
 

@@ -290,11 +290,15 @@ class F16:
     surface: str = "multilinear"
 
     def __post_init__(self):
-        aero_tables(self.variant)  # validates the variant name early
-        if self.surface not in SURFACES:
-            from ..errors import UsageError
+        from ..errors import UsageError
+        from .tables import VARIANTS
 
+        if not isinstance(self.variant, str) or self.variant not in VARIANTS:
+            raise UsageError(f"unknown aerodynamic data variant {self.variant!r}; choose one of {', '.join(VARIANTS)}")
+        if not isinstance(self.surface, str) or self.surface not in SURFACES:
             raise UsageError(f"unknown table surface {self.surface!r}; valid: {', '.join(SURFACES)}")
+        if not isinstance(self.constants, AircraftConstants):
+            raise UsageError(f"constants must be AircraftConstants, not {type(self.constants).__name__}")
 
     @property
     def surface_mode(self) -> int:

@@ -8,11 +8,12 @@ linear, so it converges in a few steps) to a residual below 1e-10.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import EnvelopeError, TrimError
+from ..errors import EnvelopeError, TrimError, UsageError
 from . import envelope as E
 from .aircraft import F16, IALPHA, IQ, IV, N_STATE, STATE_NAMES
 
@@ -100,6 +101,8 @@ def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
 
     Raises
     ------
+    UsageError
+        ``aircraft`` is no :class:`F16`, or a condition is no finite number.
     EnvelopeError
         The flight condition itself is outside the envelope (altitude 0-20 km, Mach 0.1-0.6).
     TrimError
@@ -111,6 +114,11 @@ def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
     >>> round(math.degrees(tp.alpha), 4), round(math.degrees(tp.elevator), 4)
     (4.6539, -1.4431)
     """
+    if not isinstance(aircraft, F16):
+        raise UsageError(f"trim needs an F16 model, not {type(aircraft).__name__}")
+    for name, value in (("speed", speed), ("altitude", altitude), ("gamma", gamma)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise UsageError(f"trim: {name} must be a finite number, not {value!r:.60}")
     FlightCondition(speed, altitude, gamma).check()
     z = np.array([math.radians(5.0), math.radians(-2.0), 0.3])  # A-08 initial guess
     scale = np.array([1.0, 1.0, 1.0 / 1.0])

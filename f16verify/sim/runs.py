@@ -23,7 +23,7 @@ def fly_run(run: Scenario | InversionScenario | ActuatorTest) -> SimulationResul
         return fly_inversion(run)
     if isinstance(run, ActuatorTest):
         return fly_actuator(run)
-    raise TypeError(f"not a run object: {type(run).__name__}")
+    raise UsageError(f"not a run object (Scenario, InversionScenario, ActuatorTest): {type(run).__name__}")
 
 
 MAX_LOG_MB = 2048  # default bound of the logs one case holds in memory at once [MiB]

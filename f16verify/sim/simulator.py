@@ -99,6 +99,8 @@ def fly(scenario: Scenario) -> SimulationResult:
         ``stopped`` with its reason; ``meta`` holds the scenario, the trim point and the trim
         values of the commanded outputs.
     """
+    if not isinstance(scenario, Scenario):
+        raise UsageError(f"fly needs a Scenario, not {type(scenario).__name__} (simulate() builds one from keywords)")
     ensure_kernels()
     prepared = prepare(scenario)
     n = scenario.n_steps
