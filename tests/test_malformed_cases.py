@@ -485,3 +485,10 @@ def test_api_entry_points_raise_usage_errors(call, words):
     with pytest.raises(UsageError) as info:
         call()
     assert words in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_signal_the_run_does_not_record_is_a_load_error(tmp_path):
+    text = simulation_text().replace('metric = "completed"', 'metric = "max_abs"\nparams = { signal = "alpha3.e" }')
+    with pytest.raises(CaseError, match=r"checks\[0\]\.params\.signal: run main records no signal 'alpha3.e'"):
+        load_case(write(tmp_path, text))
+    load_case(write(tmp_path, text.replace("alpha3.e", "alpha2.e")))  # a flown loop's signal

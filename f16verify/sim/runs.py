@@ -5,7 +5,7 @@ import numpy as np
 
 from ..errors import UsageError
 from ..files import limit_from_env
-from ..fcs.controller import N_SLOTS, SLOT_LOG_DTYPE
+from ..fcs.controller import N_SLOTS, SLOT_LOG, SLOT_LOG_DTYPE
 from . import inversion_test as _inv
 from . import kernel as _K
 from .actuator_test import fly_actuator
@@ -54,3 +54,15 @@ def check_log_memory(runs, what: str) -> int:
         raise UsageError(f"{what}: the logs would take {total / 2**20:,.0f} MiB, more than the limit of {limit:,} MiB; "
                          f"shorten the runs, raise dt, or raise the limit with {MAX_LOG_MB_VARIABLE}=<MiB>")
     return total
+
+
+def signal_names(run: Scenario | InversionScenario | ActuatorTest) -> frozenset[str]:
+    """The names of the signals the :class:`SimulationResult` of ``run`` will hold (known before it flies)."""
+    if isinstance(run, Scenario):
+        return frozenset(_K.LOG_DTYPE.names) | {f"{lid}.{name}" for lid in run.slot_of for name in SLOT_LOG}
+    if isinstance(run, InversionScenario):
+        return frozenset(_inv.SIGNALS) | {"achieved", "error"}
+    if isinstance(run, ActuatorTest):
+        prefix = "de" if run.actuator == "elevator" else "dth"
+        return frozenset({"t", "cmd", "position", "rate", prefix, f"{prefix}_dot", f"{prefix}_cmd"})
+    raise UsageError(f"not a run object (Scenario, InversionScenario, ActuatorTest): {type(run).__name__}")

@@ -161,10 +161,14 @@ def _number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
+SIGNAL_PARAMS = ("signal", "reference_signal", "cmd_signal", "input")  # metric parameters that name a signal
+
+
 def _check_params(ctx: _Ctx, where: str, name: str, params: dict, durations: dict[str, float | None],
-                  run: str | None) -> None:
+                  run: str | None, signals: dict[str, frozenset] | None = None) -> None:
     """The parameters of metric ``name``: known to the metric (unless it takes any), of the type of their
-    default, a ``window`` [t0, t1] inside the run, a metric of a metric (``ratio``, ...) checked in turn."""
+    default, a ``window`` [t0, t1] inside the run, a signal the run records (``signals``: run name -> the
+    signal names), a metric of a metric (``ratio``, ...) checked in turn."""
     from .metrics import METRICS
 
     fn = METRICS[name]
@@ -192,7 +196,7 @@ def _check_params(ctx: _Ctx, where: str, name: str, params: dict, durations: dic
                 raise ctx.error(w, f"expected a table {{ metric = NAME, parameters ... }} naming a known metric, "
                                    f"got {value!r:.80}")
             sub = {k: v for k, v in value.items() if k != "metric"}
-            _check_params(ctx, w, value["metric"], sub, durations, run)
+            _check_params(ctx, w, value["metric"], sub, durations, run, signals)
         elif key == "window":
             if not (isinstance(value, list) and len(value) == 2 and all(map(_number, value))
                     and value[0] <= value[1]):
@@ -209,6 +213,11 @@ def _check_params(ctx: _Ctx, where: str, name: str, params: dict, durations: dic
         elif isinstance(p.default, str):
             if not isinstance(value, str):
                 raise ctx.error(w, f"expected a string, got {value!r:.60}")
+            if key in SIGNAL_PARAMS and signals:
+                target = run if run is not None else next(iter(signals))
+                if value not in signals[target]:
+                    raise ctx.error(w, f"run {target} records no signal {value!r}; its signals: "
+                                       f"{', '.join(sorted(signals[target]))}")
         elif key == "step_index":
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ctx.error(w, f"expected an integer >= 0, got {value!r:.60}")
@@ -305,6 +314,11 @@ def _case_from_dict(raw: dict, ctx: _Ctx) -> Case:
     from .metrics import METRICS, is_procedure_value
 
     durations = {r.name: getattr(r.scenario, "duration", None) for r in runs}
+    signals = None
+    if kind != "analysis":
+        from ..sim.runs import signal_names
+
+        signals = {r.name: signal_names(r.scenario) for r in runs}
     checks = []
     for i, c in enumerate(top["checks"]):
         where = f"checks[{i}]"
@@ -339,7 +353,7 @@ def _case_from_dict(raw: dict, ctx: _Ctx) -> Case:
             _check_expected_deviation(ctx, f"{where}.expected_deviation", c["expected_deviation"])
         factor(c.get("unit", ""), f"{ctx.path}: {where}.unit: ")
         if not is_procedure_value(metric):
-            _check_params(ctx, f"{where}.params", metric, c.get("params", {}), durations, c.get("run"))
+            _check_params(ctx, f"{where}.params", metric, c.get("params", {}), durations, c.get("run"), signals)
         if not (c.get("reference") is None or isinstance(c["reference"], (str, bool)) or _number(c["reference"])
                 or (isinstance(c["reference"], list) and all(_number(v) or isinstance(v, str) for v in c["reference"]))):
             raise ctx.error(f"{where}.reference", f"expected a published value: a number, a string or a list of "
