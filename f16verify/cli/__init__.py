@@ -235,10 +235,10 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
         if not (results_json / RESULTS).is_file():
             fail(f"{results_json}: a folder without {RESULTS}")
         results_json = results_json / RESULTS
-    elif not results_json.is_file():
+    elif not results_json.exists():  # a FIFO or a device is refused by rerender with its own line
         fail(f"{results_json}: no such file or folder")
     check_output_folder(out if out is not None else results_json.parent)
-    try:
+    try:  # rerender reads regular files only (a FIFO or a device is refused, never waited on)
         if out is None or out.resolve() == results_json.resolve().parent:
             written = rerender(results_json, out, pdf=pdf)  # in place: file by file, each replaced atomically
         else:  # another folder: staged beside it and swapped in, as a run does
@@ -246,7 +246,9 @@ def report(results_json: Path = typer.Argument(..., help="results.json of an ear
                 written = folder.commit(rerender(results_json, folder.path, pdf=pdf))
     except OutputFolderError as exc:
         fail(f"--out {exc}")
-    except (ValueError, KeyError, F16VerifyError) as exc:
+    except F16VerifyError as exc:  # it names the file and the problem
+        fail(str(exc))
+    except (ValueError, KeyError) as exc:
         fail(f"{results_json}: not a results document: {exc}")
     typer.echo(f"report: {Path(written['html']).resolve()}")
     if "pdf_message" in written:
