@@ -99,16 +99,23 @@ def disk_gain_phase(alpha: float) -> tuple[float, float]:
         return dgm, (math.inf if abs(c) >= 1.0 else math.degrees(math.acos(c)))
 
 
-def _bisect(fun, lo: float, hi: float, iters: int = 60) -> float:
-    flo = fun(lo)
+def _refine(response, lo: np.ndarray, hi: np.ndarray, is_gain: np.ndarray, iters: int = 60) -> np.ndarray:
+    """Geometric bisection of every bracket [lo_i, hi_i] at once: of |L| - 1 (``is_gain``) or of Im L.
+
+    ``response(w)`` is L(j w) at an array of frequencies; one call per step serves all brackets (each
+    bracket's arithmetic is that of bisecting it alone)."""
+    def f(w):
+        L = response(w)
+        return np.where(is_gain, np.abs(L) - 1.0, L.imag)
+
+    lo, hi = lo.astype(float), hi.astype(float)
+    flo = f(lo)
     for _ in range(iters):
-        mid = math.sqrt(lo * hi)
-        fm = fun(mid)
-        if (fm > 0) == (flo > 0):
-            lo, flo = mid, fm
-        else:
-            hi = mid
-    return math.sqrt(lo * hi)
+        mid = np.sqrt(lo * hi)
+        fm = f(mid)
+        same = (fm > 0) == (flo > 0)
+        lo, flo, hi = np.where(same, mid, lo), np.where(same, fm, flo), np.where(same, hi, mid)
+    return np.sqrt(lo * hi)
 
 
 def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
@@ -137,25 +144,22 @@ def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
     A, B, C, D = (np.asarray(M, float) for M in (L.A, L.B, L.C, L.D))
     resp = frequency_response(A, B, C, D, omega)
 
-    def mag(w):
-        return abs(frequency_response(A, B, C, D, [w])[0]) - 1.0
-
-    def imag(w):
-        return frequency_response(A, B, C, D, [w])[0].imag
-
-    crossings = []
     m = np.abs(resp) - 1.0
-    for i in np.nonzero(np.sign(m[:-1]) != np.sign(m[1:]))[0]:
-        w = _bisect(mag, omega[i], omega[i + 1])
-        pm = 180.0 + math.degrees(np.angle(frequency_response(A, B, C, D, [w])[0]))
-        pm = (pm + 180.0) % 360.0 - 180.0
-        crossings.append(Crossover("gain", w, pm))
     im = resp.imag
-    for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
-        w = _bisect(imag, omega[i], omega[i + 1])
-        val = frequency_response(A, B, C, D, [w])[0]
-        if val.real < 0.0:
-            crossings.append(Crossover("phase", w, -20.0 * math.log10(abs(val.real))))
+    gain_at = np.nonzero(np.sign(m[:-1]) != np.sign(m[1:]))[0]
+    phase_at = np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]
+    at = np.concatenate([gain_at, phase_at])
+    is_gain = np.arange(at.size) < gain_at.size
+    crossings = []
+    if at.size:
+        w = _refine(lambda x: frequency_response(A, B, C, D, x), omega[at], omega[at + 1], is_gain)
+        vals = frequency_response(A, B, C, D, w)
+        for wk, val, gain in zip(w, vals, is_gain):
+            if gain:
+                pm = 180.0 + math.degrees(np.angle(val))
+                crossings.append(Crossover("gain", float(wk), (pm + 180.0) % 360.0 - 180.0))
+            elif val.real < 0.0:
+                crossings.append(Crossover("phase", float(wk), -20.0 * math.log10(abs(val.real))))
     gains = [c for c in crossings if c.kind == "gain"]
     phases = [c for c in crossings if c.kind == "phase"]
     pm = min(gains, key=lambda c: abs(c.margin), default=None)
