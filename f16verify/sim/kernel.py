@@ -165,12 +165,14 @@ def flown_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
     :data:`~f16verify.plant.envelope.SEA_LEVEL_TOLERANCE_M` below sea level is evaluated at 0 m
     (the state itself keeps its value, so a real descent still leaves the envelope)."""
     h = xs[AC.IH]
-    if -E.SEA_LEVEL_TOLERANCE_M <= h < 0.0:
+    below = -E.SEA_LEVEL_TOLERANCE_M <= h < 0.0
+    if below:
         xs[AC.IH] = 0.0
-        res = closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx)
+    # one call site of the (large) derivative, as before the tolerance existed
+    res = closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx)
+    if below:
         xs[AC.IH] = h
-        return res
-    return closed_loop_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx)
+    return res
 
 
 @njit
