@@ -492,3 +492,19 @@ def test_a_signal_the_run_does_not_record_is_a_load_error(tmp_path):
     with pytest.raises(CaseError, match=r"checks\[0\]\.params\.signal: run main records no signal 'alpha3.e'"):
         load_case(write(tmp_path, text))
     load_case(write(tmp_path, text.replace("alpha3.e", "alpha2.e")))  # a flown loop's signal
+
+
+def test_inversion_harness_divergence_names_the_first_non_finite_state():
+    import numpy as np
+
+    from f16verify.plant import aircraft as AC
+    from f16verify.plant import envelope as E
+    from f16verify.sim import inversion_test as IT
+
+    x = np.array([150.0, 0.05, np.nan, 0.05, 0.0, np.inf])
+    assert IT._stop_value(E.NOT_FINITE, np.nan, x) == 2.0  # q: the first of q and h
+    assert E.describe(E.NOT_FINITE, IT._stop_value(E.NOT_FINITE, np.nan, x), AC.STATE_NAMES).endswith(": q first")
+    finite = np.zeros(AC.N_STATE)  # the state is finite (an input was not): no name, the plain reason
+    assert E.describe(E.NOT_FINITE, IT._stop_value(E.NOT_FINITE, np.nan, finite), AC.STATE_NAMES) == \
+        "the state became NaN or infinite (divergence)"
+    assert IT._stop_value(E.ALPHA, 1.7, x) == 1.7  # another stop keeps its offending value

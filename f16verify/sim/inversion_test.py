@@ -43,7 +43,7 @@ from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.aircraft import F16
 from ..plant.trim import A08, trim
-from .rk4 import STAGE_C, combine, stage_state
+from .rk4 import STAGE_C, combine, first_nonfinite, stage_state
 from .result import COMPLETED, STOPPED, SimulationResult
 from .scenario import RATE_MODES, InversionScenario, check_options
 from .signals import Signal
@@ -68,6 +68,13 @@ class InversionStatus(NamedTuple):
 
 
 @njit
+def _stop_value(st, bad, x):
+    """The status value of a stop: for a non-finite stop the index of the first non-finite state
+    variable of ``x`` (-1 when the state is finite and an input was not), else the offending value."""
+    return first_nonfinite(x) if st == E.NOT_FINITE else bad
+
+
+@njit
 def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, kk, tmp):
     """One RK4 step of the plant alone with the inputs held (the memory-block sample).
 
@@ -77,10 +84,11 @@ def _rk4_plant(x, eta, dth, h, p, tabs, eng, surface, work, kk, tmp):
         stage_state(x, kk[stage], STAGE_C[stage], h, tmp)
         st, bad = AC.state_derivative(tmp, eta, dth, p, tabs, eng, surface, work, kk[stage + 1])
         if st != E.OK:
-            return st, bad
+            return st, _stop_value(st, bad, tmp)
     if not combine(x, kk, h):
-        return E.NOT_FINITE, math.nan
+        return E.NOT_FINITE, first_nonfinite(x)
     return E.OK, 0.0
+
 
 
 @njit
@@ -106,7 +114,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
             eta_acc = (eta_1 - 2.0 * eta_2 + eta_3) / (hs * hs)
         st, bad = AC.evaluate(x, eta_1, dth_1, eta_rate, p_ob, tabs_ob, eng, True, mode, rec[0])
         if st != E.OK:
-            return InversionStatus(k - 1, st, bad, k * hs)
+            return InversionStatus(k - 1, st, _stop_value(st, bad, x), k * hs)
         ok = True
         eta_k, dth_k = eta_1, dth_1
         if code == _V1:
@@ -130,7 +138,7 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
                 if it >= 1 and (abs(r) <= 1e-15 + 1e-13 * abs(d) or rb == ra):
                     break
             if st != E.OK:
-                return InversionStatus(k - 1, st, bad, k * hs)
+                return InversionStatus(k - 1, st, _stop_value(st, bad, x), k * hs)
         else:
             out = loop_law(code, nu[k], rec[0], p_ob, eta_acc, False)
             if method == ANALYTICAL:
@@ -140,12 +148,12 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
         # plant quantities just before (u_{k-1}) and after (u_k) the input update at t_k
         st, bad = AC.evaluate(x, eta_1, dth_1, 0.0, p_pl, tabs_pl, eng, False, plant_mode, rec[1])
         if st != E.OK:
-            return InversionStatus(k - 1, st, bad, k * hs)
+            return InversionStatus(k - 1, st, _stop_value(st, bad, x), k * hs)
         row = log[k]
         row.alpha_dot_before, row.gamma_dot_before, row.nz_before = rec[1].alpha_dot, rec[1].gamma_dot, rec[1].nz
         st, bad = AC.state_derivative(x, eta_k, dth_k, p_pl, tabs_pl, eng, plant_mode, rec[1], kk[0])  # RK4 stage 1
         if st != E.OK:
-            return InversionStatus(k - 1, st, bad, k * hs)
+            return InversionStatus(k - 1, st, _stop_value(st, bad, x), k * hs)
         row.t, row.nu = k * hs, nu[k]
         row.V, row.alpha, row.q, row.theta, row.h = x[AC.IV], x[AC.IALPHA], x[AC.IQ], x[AC.ITHETA], x[AC.IH]
         row.gamma, row.nz, row.de, row.dth = rec[1].gamma, rec[1].nz, eta_k, dth_k
@@ -215,7 +223,7 @@ def fly_inversion(scenario: InversionScenario) -> SimulationResult:
     meta = {"scenario": scenario, "trim": tp}
     if status.code != E.OK:
         return SimulationResult(sig, STOPPED, f"stopped at t = {status.time:.4f} s: "
-                                + E.describe(status.code, status.value), float(status.time), meta)
+                                + E.describe(status.code, status.value, AC.STATE_NAMES), float(status.time), meta)
     return SimulationResult(sig, COMPLETED, "", None, meta)
 
 
