@@ -27,7 +27,7 @@ FORBIDDEN = {  # below verify nothing knows verdicts (schema); the numerical cor
 }
 # what the report may import: only the schema of the results document, the registers, the error types,
 # the safe file reader and itself
-REPORT_ALLOWED = {"report", "schema", "registers", "errors", "files"}
+REPORT_ALLOWED = {"report", "schema", "registers", "errors", "files", "processes"}
 
 
 def module_name(path: Path) -> str:

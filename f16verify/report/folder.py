@@ -36,6 +36,7 @@ from typing import Any
 from ..errors import OutputFolderError
 from ..schema import SCHEMA
 from .writer import HTML, JUNIT, PDF, RESULTS
+from ..processes import alive as _alive
 
 MARKER = ".f16verify-partial"  #: marks a staging folder; holds its process id
 PARTIAL = ".partial-"  #: staging folders are named ``<DIR name>.partial-<pid>``
@@ -89,15 +90,6 @@ def _pid_of(staging: Path, stem: str) -> int | None:
         digits += ch
     return int(digits) if digits else None
 
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True  # another user's process
-    return True
 
 
 def remove_own(folder: Path) -> bool:

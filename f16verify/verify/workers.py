@@ -21,20 +21,12 @@ import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+from ..processes import alive as _alive
 
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 WATCH_INTERVAL = 0.5  # [s] how often the fallback thread looks at the parent
 STOP_GRACE = 1.0  # [s] a terminated worker's time to end before it is killed
 
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _watch_parent(ppid: int, owner: int) -> None:
