@@ -34,9 +34,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import OutputFolderError
+from ..processes import alive as _alive
 from ..schema import SCHEMA
 from .writer import HTML, JUNIT, PDF, RESULTS
-from ..processes import alive as _alive
 
 MARKER = ".f16verify-partial"  #: marks a staging folder; holds its process id
 PARTIAL = ".partial-"  #: staging folders are named ``<DIR name>.partial-<pid>``
