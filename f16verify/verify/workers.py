@@ -21,6 +21,7 @@ import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+
 from ..processes import alive as _alive
 
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
