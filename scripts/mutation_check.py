@@ -29,7 +29,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-COPY = ("f16verify", "tests", "cases", "templates", "pyproject.toml")
+def tracked_files() -> list[str]:
+    """The repository's files as git tracks them (relative paths)."""
+    out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    return [f for f in out.split("\0") if f and (ROOT / f).is_file()]
 
 
 @dataclass(frozen=True)
@@ -80,8 +83,8 @@ MUTANTS = [
     Mutant("LIN-participation", "f16verify/analysis/real_loop.py", "p = np.abs(v[:, i] * w[i, :])",
            "p = np.abs(v[:, i])", "participation from the right eigenvector only"),
     Mutant("MAR-phase", "f16verify/analysis/margins.py",
-           "pm = 180.0 + math.degrees(np.angle(frequency_response(A, B, C, D, [w])[0]))",
-           "pm = 180.0 - math.degrees(np.angle(frequency_response(A, B, C, D, [w])[0]))", "sign of the phase margin"),
+           "pm = 180.0 + math.degrees(np.angle(val))",
+           "pm = 180.0 - math.degrees(np.angle(val))", "sign of the phase margin"),
     Mutant("MAR-delay", "f16verify/analysis/margins.py", "delays = [math.radians(c.margin) / c.omega",
            "delays = [c.margin / c.omega", "delay margin from degrees, not radians"),
     Mutant("MAR-disk", "f16verify/analysis/margins.py",
@@ -233,12 +236,13 @@ def run_one(m: Mutant, timeout: float) -> dict:
     with tempfile.TemporaryDirectory(prefix=f"mutant-{m.id}-") as tmp:
         tree = Path(tmp) / "tree"
         tree.mkdir()
-        for name in COPY:
-            src = ROOT / name
-            if src.is_dir():
-                shutil.copytree(src, tree / name, symlinks=True, ignore=shutil.ignore_patterns("__pycache__"))
-            else:
-                shutil.copy2(src, tree / name)
+        for name in tracked_files():  # the checkout as git has it (the tests read README, scripts, setup.py ...)
+            (tree / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, tree / name)
+        # a git checkout of its own (the build-info tests read the revision), the mutant uncommitted
+        for git in (["init", "-q"], ["add", "-A"],
+                    ["-c", "user.name=mutant", "-c", "user.email=mutant@localhost", "commit", "-q", "-m", "tree"]):
+            subprocess.run(["git", *git], cwd=tree, check=True, capture_output=True)
         target = tree / m.file
         target.write_text(target.read_text().replace(m.old, m.new, 1))
         env = dict(os.environ, PYTHONPATH=str(tree), XDG_CACHE_HOME=str(Path(tmp) / "cache"),
