@@ -267,6 +267,7 @@ def main() -> int:
     ap.add_argument("--list", action="store_true", help="list the mutants and check that they apply")
     ap.add_argument("--timeout", type=float, default=1200.0, help="seconds for one suite run")
     ap.add_argument("--json", type=Path, help="write the results to this file")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the run of the unmutated copy")
     args = ap.parse_args()
     mutants = [m for m in MUTANTS if not args.only or m.id in args.only]
     problems = check_applicable(mutants)
@@ -277,6 +278,15 @@ def main() -> int:
             print("NOT APPLICABLE:", p)
         print(f"{len(mutants)} mutants")
         return 1 if problems else 0
+    if not mutants:
+        print("no mutant of that id; --list names them")
+        return 2
+    if not args.no_baseline:  # the unmutated copy must pass, or every mutant would look killed
+        base = run_one(Mutant("BASELINE", mutants[0].file, "", "", "no change"), args.timeout)
+        if base["killed"]:
+            print(f"the unmutated copy fails ({base['by'][:120]}): fix that first (or --no-baseline)")
+            return 2
+        print(f"baseline: the unmutated copy passes ({base['seconds']:.1f} s)", flush=True)
     results = []
     with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         for r in pool.map(lambda m: run_one(m, args.timeout), mutants):
