@@ -508,3 +508,15 @@ def test_inversion_harness_divergence_names_the_first_non_finite_state():
     assert E.describe(E.NOT_FINITE, IT._stop_value(E.NOT_FINITE, np.nan, finite), AC.STATE_NAMES) == \
         "the state became NaN or infinite (divergence)"
     assert IT._stop_value(E.ALPHA, 1.7, x) == 1.7  # another stop keeps its offending value
+
+
+def test_list_marks_a_second_file_with_an_id_as_invalid(tmp_path):
+    import shutil
+
+    shutil.copy(REPO / "cases" / "TAB-04.toml", tmp_path / "a.toml")
+    shutil.copy(REPO / "cases" / "TAB-04.toml", tmp_path / "b.toml")
+    code, out, exc = invoke("list", "--folder", str(tmp_path))
+    assert code == 0 and exc is None, out
+    first, second = out.splitlines()
+    assert first.startswith("TAB-04 ") and "INVALID" not in first
+    assert " INVALID " in second and "ids are unique in a run" in second

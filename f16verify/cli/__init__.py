@@ -153,11 +153,16 @@ def _run_into(paths, folder, pdf: bool, jobs: int, member=None, full_timeseries:
 @app.command("list")
 def list_cases(folder: Optional[Path] = typer.Option(None, help="case folder (default: the shipped cases/)")) -> None:
     """List the verification cases with their requirement ids."""
+    from ..errors import CaseError
     from ..verify.cases import discover, load_case
 
+    seen: dict[str, Path] = {}  # a second file with an id is invalid, as run-all would refuse it
     for path in discover(folder):
         try:
             c = load_case(path)
+            if c.id in seen:
+                raise CaseError(f"{path}: id: {c.id!r} is the id of {seen[c.id]} too; ids are unique in a run")
+            seen[c.id] = path
             typer.echo(f"{c.id:<14} {c.kind:<11} {c.title}  [{', '.join(c.requirements)}]")
         except F16VerifyError as exc:
             typer.echo(f"{path.stem:<14} INVALID     {exc}")
