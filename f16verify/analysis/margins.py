@@ -84,6 +84,46 @@ def frequency_response(A, B, C, D, omega: np.ndarray) -> np.ndarray:
     return (C[None] @ x)[:, 0, 0] + d
 
 
+MODAL_CHECK = 1e-9  # largest relative difference of the modal response from the solved one (else: solve)
+
+
+def response_function(A, B, C, D):
+    """L(j w) of a SISO state-space model as a function of an array of frequencies [rad/s].
+
+    When A has a well-conditioned eigenvector basis the response is evaluated in modal form,
+    L(jw) = sum_i (C v_i)(w_i' B) / (jw - lambda_i) + D (O(n) per frequency instead of a solve);
+    the modal form is checked against :func:`frequency_response` at the checked frequencies
+    of a decade grid and used only where it agrees to :data:`MODAL_CHECK`; otherwise every
+    frequency is solved.
+    """
+    A, B, C = np.asarray(A, float), np.asarray(B, float), np.asarray(C, float)
+    d = float(np.asarray(D, float).ravel()[0]) if np.size(D) else 0.0
+    n = A.shape[0]
+    if n == 0:
+        return lambda w: np.full(np.shape(np.atleast_1d(w)), d, complex)
+
+    def solved(w):
+        return frequency_response(A, B, C, D, w)
+
+    try:
+        lam, V = np.linalg.eig(A)
+        if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > 1e8:
+            return solved
+        residues = (C @ V).ravel() * np.linalg.solve(V, B.astype(complex)).ravel()
+    except np.linalg.LinAlgError:
+        return solved
+
+    def modal(w):
+        w = np.atleast_1d(np.asarray(w, float))
+        return (residues[None, :] / (1j * w[:, None] - lam[None, :])).sum(axis=1) + d
+
+    probe = np.logspace(-2, 3, 11)
+    ref = solved(probe)
+    if np.max(np.abs(modal(probe) - ref) / np.maximum(np.abs(ref), 1e-12)) > MODAL_CHECK:
+        return solved
+    return modal
+
+
 def disk_gain_phase(alpha: float) -> tuple[float, float]:
     """Disk-based gain margin [dB] and phase margin [deg] of a balanced (skew 0) disk margin ``alpha``."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -142,7 +182,8 @@ def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
     (12.04, 67.6, 1.539)
     """
     A, B, C, D = (np.asarray(M, float) for M in (L.A, L.B, L.C, L.D))
-    resp = frequency_response(A, B, C, D, omega)
+    response = response_function(A, B, C, D)
+    resp = response(omega)
 
     m = np.abs(resp) - 1.0
     im = resp.imag
@@ -152,8 +193,8 @@ def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
     is_gain = np.arange(at.size) < gain_at.size
     crossings = []
     if at.size:
-        w = _refine(lambda x: frequency_response(A, B, C, D, x), omega[at], omega[at + 1], is_gain)
-        vals = frequency_response(A, B, C, D, w)
+        w = _refine(response, omega[at], omega[at + 1], is_gain)
+        vals = response(w)
         for wk, val, gain in zip(w, vals, is_gain):
             if gain:
                 pm = 180.0 + math.degrees(np.angle(val))
