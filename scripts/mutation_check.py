@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def tracked_files() -> list[str]:
     """The repository's files as git tracks them (relative paths)."""
     out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, check=True, capture_output=True, text=True).stdout
-    return [f for f in out.split("\0") if f and (ROOT / f).is_file()]
+    return [f for f in out.split("\0") if f and ((ROOT / f).is_file() or (ROOT / f).is_symlink())]
 
 
 @dataclass(frozen=True)
@@ -244,7 +244,7 @@ def run_one(m: Mutant, timeout: float) -> dict:
         tree.mkdir()
         for name in tracked_files():  # the checkout as git has it (the tests read README, scripts, setup.py ...)
             (tree / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, tree / name)
+            shutil.copy2(ROOT / name, tree / name, follow_symlinks=False)  # the packaged template link stays a link
         # a git checkout of its own (the build-info tests read the revision), the mutant uncommitted
         for git in (["init", "-q"], ["add", "-A"],
                     ["-c", "user.name=mutant", "-c", "user.email=mutant@localhost", "commit", "-q", "-m", "tree"]):
