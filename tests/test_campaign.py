@@ -201,6 +201,12 @@ def test_cli_campaign_and_member_replay(tmp_path, monkeypatch):
                             "--json"])
     w = json.loads(r.stdout)["worst_case"]
     assert set(w) >= {"params", "margin", "evaluations", "checks"} and w["evaluations"] >= 2
+    # the printed command flies exactly that vector again (full precision, not rounded)
+    r = runner.invoke(app, ["campaign", str(path), "--samples", "3", "--worst-case", "--maxiter", "2", "--popsize", "2",
+                            "--out", str(tmp_path / "wt")], env={"COLUMNS": "400"})
+    line = next(x for x in r.stdout.splitlines() if "fly it again:" in x)
+    printed = dict(kv.split("=") for kv in line.split("--params ")[1].strip().split(","))
+    assert {k: float(v) for k, v in printed.items()} == w["params"]
     text = ",".join(f"{k}={v!r}" for k, v in w["params"].items())
     r = runner.invoke(app, ["run", str(path), "--params", text, "--out", str(tmp_path / "w")])
     rec = json.loads((tmp_path / "w" / "results.json").read_text())["cases"][0]

@@ -54,7 +54,7 @@ def _print(result: dict) -> None:
         text.echo(f"    ... {len(failed) - 10} more (--json lists every member with its reason)")
     w = result.get("worst_case")
     if w:
-        params = ",".join(f"{k}={v:.6g}" for k, v in w["params"].items())
+        params = ",".join(f"{k}={v!r}" for k, v in w["params"].items())  # full precision: the same numbers again
         text.echo(f"  worst case after {w['evaluations']} evaluations (smallest relative margin {w['margin']:.3g}): "
                    f"{params}")
         for c in w["checks"]:
