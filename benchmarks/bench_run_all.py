@@ -53,7 +53,7 @@ def main() -> None:
     print(f"run-all{' --no-pdf' if args.no_pdf else ''} --jobs {args.jobs}: {wall:.1f} s wall, "
           f"{usage.ru_utime + usage.ru_stime:.1f} s CPU (goal {GOAL_S:.0f} s wall, HTML and PDF included)")
     print(f"  cases and document: {doc['wall_time_s']:.1f} s; " + ", ".join(f"{k} {float(v):.1f} s" for k, v in phases.items()))
-    print(f"  summed case wall time by kind: " + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(by_kind.items())))
+    print("  summed case wall time by kind: " + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(by_kind.items())))
     print(f"  campaign cases {campaign:.1f} s, envelope maps {envelope:.1f} s")
     for c in sorted(cases, key=lambda c: -c["wall_time_s"])[:8]:
         print(f"    {c['id']:<22} {c['kind']:<11} {c['wall_time_s']:6.2f} s")

@@ -30,7 +30,6 @@ laws' eta' term assumes.
 """
 from __future__ import annotations
 
-import math
 from typing import Any, NamedTuple
 
 import numpy as np

@@ -14,7 +14,6 @@ loop slot), read by the kernel and, field by field, by the simulator.
 """
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np

@@ -42,7 +42,6 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..errors import CaseError
 from ..plant.aerodynamics import AeroPerturbation
 from ..sim.scenario import ActuatorTest, InversionScenario, Scenario
 
