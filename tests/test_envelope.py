@@ -87,8 +87,13 @@ def test_cli_envelope_map_point_and_bad_input(tmp_path):
     r = runner.invoke(app, ["envelope", "--loop", "nz1", "--speed", "150", "--altitude", "5000",
                             "--no-elevator-rate-lift", "--json"])
     assert json.loads(r.stdout)["linearisation"]["stable"] is True  # the S5-5 counter-experiment
-    r = runner.invoke(app, ["envelope", "--loop", "alpha2", "--speed", "300", "--altitude", "0"])
-    assert r.exit_code == 0 and "not linearised" in r.stdout
+    # a point (or a whole grid) outside the aerodynamic tables: one line, exit 2, nothing else printed
+    for speeds in ("300", "300:400:3"):
+        r = runner.invoke(app, ["envelope", "--loop", "alpha2", "--speed", speeds, "--altitude", "0"])
+        assert r.exit_code == 2 and "outside the envelope" in r.output and len(r.output.strip().splitlines()) == 1
+    # a grid with cells inside keeps its empty cells, with their reasons, as a result
+    r = runner.invoke(app, ["envelope", "--loop", "alpha2", "--speed", "150,300", "--altitude", "0", "--json"])
+    assert r.exit_code == 0 and sum(bool(p["reason"]) for p in json.loads(r.stdout)["points"]) == 1
     for args in (["--loop", "bogus"], ["--loop", "V1"], ["--loop", "q1", "--speed", "1:2"],
                  ["--loop", "q1", "--altitude", "0:1000:x"], ["--loop", "q1", "--speed", "nan"],
                  ["--loop", "q1", "--derivative-mode", "bogus"], ["--loop", "q1", "--plant-surface", "wood"],

@@ -167,6 +167,11 @@ def register(app: typer.Typer) -> None:
                 emap = envelope_map(template, speeds, altitudes, jobs=jobs, options=recorded)
         except F16VerifyError as exc:
             fail(str(exc))
+        if all(pt.reason for pt in emap.points):  # nothing to show: a request outside the tables or trims
+            first = emap.points[0]
+            fail(f"no point of the grid can be linearised (V = {first.speed:g} m/s, h = {first.altitude:g} m: "
+                 f"{first.reason})" if len(emap.points) > 1 else
+                 f"V = {first.speed:g} m/s, h = {first.altitude:g} m: {first.reason}")
         if plot is not None:
             from ..analysis.figures import envelope_figure
 
@@ -178,11 +183,7 @@ def register(app: typer.Typer) -> None:
             typer.echo(json.dumps(to_json_value(out), allow_nan=False))
             return
         if len(emap.points) == 1:
-            p = emap.points[0]
-            if rl is None:
-                text.echo(f"V = {p.speed:g} m/s, h = {p.altitude:g} m: not linearised: {p.reason}")
-            else:
-                _print_point(rl)
+            _print_point(rl)
         else:
             _print_map(emap)
         if plot is not None:
