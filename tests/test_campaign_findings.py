@@ -5,8 +5,7 @@ import pytest
 
 from f16verify.analysis.real_loop import SLOW_DOUBLING, analyse_real_loop
 from f16verify.schema import FAIL
-from f16verify.verify.campaign import case_with, fly_values
-from f16verify.verify.campaign_record import nominal_values
+from f16verify.verify.campaign import case_with, fly_values, nominal_values
 from f16verify.verify.cases import case_dir, load_case
 
 

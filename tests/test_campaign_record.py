@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from f16verify.schema import FAIL, INFO, PASS
-from f16verify.verify.campaign import clopper_pearson, fly_member, fly_values, rank_correlations
-from f16verify.verify.campaign_record import (ROBUSTNESS, WORST_CASE, add_campaign, members_needed,
-                                              nominal_values)
+from f16verify.verify.campaign import (clopper_pearson, fly_member, fly_values, nominal_values, rank_correlations,
+                                       run_campaign)
+from f16verify.verify.campaign_record import ROBUSTNESS, WORST_CASE, add_campaign, members_needed
 from f16verify.verify.cases import case_from_dict
 from f16verify.verify.runner import run_case
 
@@ -120,3 +120,13 @@ def test_record_carries_the_campaign_and_the_verdict_over_all_checks(recorded):
     assert any(t.startswith("Campaign setup") for t in titles)
     assert any(t.startswith("Worst-case search") for t in titles)
     assert np.isfinite(record["wall_time_s"])
+
+
+def test_the_campaign_api_claims_what_the_record_claims():
+    """run_campaign (no nominal record at hand) flies the nominal case for its claims: a check that
+    fails nominally is no claim, and the campaign passes on the others."""
+    case = case_from_dict(copy.deepcopy(BASE))
+    out = run_campaign(case, 4, seed=3)
+    assert [c["claim"] for c in out["checks"]] == [True, False]  # completes / never completes
+    assert out["passed"] is (out["checks"][0]["ci"][0] >= 0.5)
+    assert all(m["passed"] and "never completes" not in m["reason"] for m in out["members"])

@@ -72,6 +72,17 @@ def parse_values(case: Case, text: str) -> dict[str, float]:
     return values
 
 
+def nominal_values(case: Case) -> dict[str, float]:
+    """Every parameter of the case's [uncertainty] at its nominal value: factor 1, offset 0."""
+    return {p.name: p.nominal for p in case.uncertainty.parameters}
+
+
+def claims(case: Case, nominal_verdicts: list[str]) -> list[int]:
+    """The checks a campaign makes its claim for: those with a criterion that pass nominally
+    (``nominal_verdicts``: the verdict of every check of the case for the nominal aircraft)."""
+    return [i for i, (c, v) in enumerate(zip(case.checks, nominal_verdicts)) if c.comparator != "info" and v != FAIL]
+
+
 def _margin(check) -> float:
     """How far a check's value is on the passing side of its threshold (negative: failing), relative.
 
@@ -325,7 +336,7 @@ def summarise(case: Case, members: list[dict], seed: int, samples_planned: int,
         verdicts = [m["checks"][i]["verdict"] for m in members]
         if all(v == INFO for v in verdicts):
             checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": None, "ci": None,
-                           "passed": None, "worst_member": None, "passes": None, "influence": []})
+                           "passed": None, "worst_member": None, "passes": None, "influence": [], "claim": False})
             continue
         passes = sum(v != FAIL for v in verdicts)
         lo, hi = clopper_pearson(passes, n)
@@ -333,7 +344,7 @@ def summarise(case: Case, members: list[dict], seed: int, samples_planned: int,
         influence = [{"parameter": name, "rho": rho} for name, rho in rank_correlations(case, members, i)]
         checks.append({"requirement": spec_c.requirement, "name": spec_c.name, "pass_rate": passes / n,
                        "passes": passes, "ci": [lo, hi], "passed": lo >= spec.pass_rate, "worst_member": w["k"],
-                       "influence": influence})
+                       "influence": influence, "claim": claims is None or i in claims})
         worst.append({"requirement": spec_c.requirement, "name": spec_c.name, "k": w["k"], "params": w["params"],
                       "value": w["checks"][i]["value"], "margin": w["checks"][i]["margin"]})
     return {"case": case.id, "seed": seed, "samples": n, "samples_planned": samples_planned,
@@ -341,8 +352,7 @@ def summarise(case: Case, members: list[dict], seed: int, samples_planned: int,
             "confidence": CONFIDENCE, "parameters": [p.describe() for p in spec.parameters],
             "checks": checks,
             "members": [_member_view(case, m, claims) for m in members],
-            "worst": worst, "passed": all(c["passed"] for i, c in enumerate(checks) if c["passed"] is not None
-                                          and (claims is None or i in claims))}
+            "worst": worst, "passed": all(c["passed"] for c in checks if c["claim"])}
 
 
 def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: int = 1,
@@ -355,18 +365,20 @@ def run_campaign(case: Case, samples: int | None = None, seed: int = 0, jobs: in
     the campaign reports the members that finished (``interrupted`` true).
 
     Returns ``{"case", "seed", "samples", "pass_rate_target", "parameters", "checks": [{"requirement",
-    "name", "pass_rate", "passes", "ci", "passed", "worst_member", "influence"}], "members": [{"k",
-    "params", "passed", "reason"}], "worst": [...], "passed"}``; a check without a criterion (INFO)
-    has no pass rate; ``influence`` lists the parameters by the rank correlation of the check's
-    margin with them (:func:`rank_correlations`).
+    "name", "pass_rate", "passes", "ci", "passed", "worst_member", "influence", "claim"}], "members":
+    [{"k", "params", "passed", "reason"}], "worst": [...], "passed"}``; a check without a criterion
+    (INFO) has no pass rate; ``influence`` lists the parameters by the rank correlation of the
+    check's margin with them (:func:`rank_correlations`); ``claim``: the check passes nominally (the
+    nominal case is flown once for that), and ``passed`` and the members' verdicts count the claims.
     """
     if case.uncertainty is None:
         raise F16VerifyError(f"case {case.id} has no [uncertainty] table")
     n = int(samples or case.uncertainty.samples)
     if n < 1:
         raise F16VerifyError("a campaign needs at least one member")
+    nominal = fly_values(case, nominal_values(case))  # which checks make the claim
     members, interrupted = fly_members(case, n, seed, jobs, progress, scheduler, workers)
-    return summarise(case, members, seed, n, interrupted)
+    return summarise(case, members, seed, n, interrupted, claims(case, [c["verdict"] for c in nominal["checks"]]))
 
 
 class _Objective:

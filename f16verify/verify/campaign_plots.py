@@ -13,7 +13,7 @@ PANELS = 6  # checks shown: the lowest pass rates first
 
 
 def _numeric(values: list) -> bool:
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and v is not None for v in values)
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
 def shown_checks(summary: dict, nominal: list[dict]) -> list[int]:

@@ -18,7 +18,7 @@ from typing import Any
 
 from ..schema import FAIL
 from .aggregate import case_verdict, status_fails
-from .campaign import CONFIDENCE, fly_many, fly_members, summarise, worst_case_search
+from .campaign import CONFIDENCE, claims, fly_many, fly_members, nominal_values, summarise, worst_case_search
 from .cases import Case
 from .checks import Check, judge
 from .uncertainty import WorstCaseSpec
@@ -49,11 +49,6 @@ def _params_text(params: dict[str, float]) -> str:
     return ", ".join(f"{n} = {v:.4g}" for n, v in params.items())
 
 
-def nominal_values(case: Case) -> dict[str, float]:
-    """Every parameter at its nominal value: factor 1, offset 0."""
-    return {p.name: p.nominal for p in case.uncertainty.parameters}
-
-
 def one_at_a_time(case: Case) -> list[dict]:
     """Each parameter alone at its lower and its upper bound, the others nominal: ``[{parameter,
     value, record}]`` with the member record of :func:`.campaign.fly_many` (every check's verdict
@@ -69,7 +64,7 @@ def _alone(oat: list[dict], i: int) -> list[str]:
     return [f"{o['parameter']} = {o['value']:g}" for o in oat if o["record"]["checks"][i]["verdict"] == FAIL]
 
 
-def robustness_checks(case: Case, nominal: list[dict], summary: dict, oat: list[dict]) -> list[Check]:
+def robustness_checks(case: Case, summary: dict, oat: list[dict]) -> list[Check]:
     """One EXT-11 check per case check with a criterion (INFO where it fails nominally); a check
     that members fail says which parameters fail it alone at a bound (``oat``, :func:`one_at_a_time`)."""
     out = []
@@ -97,7 +92,7 @@ def robustness_checks(case: Case, nominal: list[dict], summary: dict, oat: list[
         details = {"check": c["name"], "requirement": c["requirement"], "passes": c["passes"], "members": n,
                    "pass_rate": c["pass_rate"], "ci": c["ci"], "worst_member": c["worst_member"],
                    "influence": c["influence"][:3]}
-        if nominal[i]["verdict"] == FAIL:
+        if not c["claim"]:  # fails nominally
             out.append(judge(ROBUSTNESS, name, lo, "info", None, unit="fraction", details=details,
                              explanation="The check fails nominally: no robustness claim. " + text))
         else:
@@ -147,7 +142,7 @@ def campaign_tables(case: Case, nominal: list[dict], summary: dict, search: dict
     for i, c in enumerate(summary["checks"]):
         if c["pass_rate"] is None:
             continue
-        verdict = "-" if nominal[i]["verdict"] == FAIL else ("PASS" if c["passed"] else "FAIL")
+        verdict = ("PASS" if c["passed"] else "FAIL") if c["claim"] else "-"
         infl = "; ".join(f"{x['parameter']} {x['rho']:+.2f}" for x in c["influence"][:2]) or "-"
         rows.append([c["requirement"], c["name"], nominal[i]["verdict"], f"{c['passes']} / {summary['samples']}",
                      f"[{c['ci'][0]:.3f}, {c['ci'][1]:.3f}]", verdict,
@@ -158,7 +153,7 @@ def campaign_tables(case: Case, nominal: list[dict], summary: dict, search: dict
                "columns": ["requirement", "check", "nominal", "passes", "95 % interval", "campaign",
                            "worst member", "rank correlation of the margin (Spearman)"],
                "rows": rows}]
-    passing = {i for i, c in enumerate(nominal) if c["verdict"] != FAIL and c["comparator"] != "info"}
+    passing = {i for i, c in enumerate(summary["checks"]) if c["claim"]}
     tables.append({"title": "Campaign: each parameter alone at its bounds (the others nominal): the nominally "
                             "passing checks it fails",
                    "columns": ["parameter", "value", "nominally passing checks it fails", "runs that stopped"],
@@ -218,18 +213,16 @@ def add_campaign(record: dict, case: Case, *, samples: int | None = None, seed: 
     if record["status"] == "error":
         record["campaign"] = {"skipped": "the nominal case could not run"}
         return record
-    passing = [i for i, c in enumerate(nominal) if c["verdict"] != FAIL and c["comparator"] != "info"]
+    passing = claims(case, [c["verdict"] for c in nominal])
     members, interrupted = fly_members(case, n, seed, jobs, progress, scheduler, workers)
     summary = summarise(case, members, seed, n, interrupted, claims=passing)
     search = None
     oat = one_at_a_time(case)
-    checks = robustness_checks(case, nominal, summary, oat)
+    checks = robustness_checks(case, summary, oat)
     if search_spec is not None and passing and not interrupted:
         search = worst_case_search(case, seed, search_spec.maxiter, search_spec.popsize, jobs=jobs, only=passing)
         checks.append(worst_case_check(case, search))
         summary["worst_case"] = search
-    for i, c in enumerate(summary["checks"]):  # the claims: checks with a criterion that pass nominally
-        c["claim"] = c["pass_rate"] is not None and i in passing
     summary["passed"] = summary["passed"] and (search is None or search["passed"])
     record["campaign"] = summary
     record["checks"] = record["checks"] + [c.to_dict() for c in checks]
