@@ -147,14 +147,14 @@ def parse_uncertainty(ctx, table: Any, kind: str) -> UncertaintySpec:
             raise ctx.error(f"uncertainty.{key}", f"unknown key; valid keys: {', '.join(sorted(allowed))}")
     if kind not in ("simulation", "inversion"):
         raise ctx.error("uncertainty", f"only simulation and inversion cases fly members, not {kind} cases")
-    samples = table.get("samples", 20)
+    samples = table.get("samples", UncertaintySpec.samples)
     if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_SAMPLES:
         raise ctx.error("uncertainty.samples", f"expected an integer 1..{MAX_SAMPLES}, got {samples!r}")
-    seed = table.get("seed", 0)
+    seed = table.get("seed", UncertaintySpec.seed)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
         raise ctx.error("uncertainty.seed", f"expected a non-negative integer, got {seed!r}")
     worst = _worst_case(ctx, table["worst_case"]) if "worst_case" in table else None
-    rate = _number(ctx, "uncertainty.pass_rate", table.get("pass_rate", 0.9))
+    rate = _number(ctx, "uncertainty.pass_rate", table.get("pass_rate", UncertaintySpec.pass_rate))
     if not 0.0 < rate <= 1.0:
         raise ctx.error("uncertainty.pass_rate", f"a target pass rate is in (0, 1], not {rate:g}")
     params = table.get("parameters")
