@@ -25,7 +25,7 @@ from ..sim import fly_run
 from .cases import Case, Run
 from .metrics import RunContext
 from .runner import evaluate_check
-from .uncertainty import perturbed
+from .uncertainty import WorstCaseSpec, perturbed
 from .workers import worker_pool
 
 CONFIDENCE = 0.95
@@ -406,7 +406,7 @@ class _Objective:
         return np.array([self._value(r) for r in recs])
 
 
-def worst_case_search(case: Case, seed: int = 0, maxiter: int = 8, popsize: int = 5, jobs: int = 1,
+def worst_case_search(case: Case, seed: int = 0, maxiter: int = WorstCaseSpec.maxiter, popsize: int = WorstCaseSpec.popsize, jobs: int = 1,
                       only: list[int] | None = None) -> dict[str, Any]:
     """Search the parameter bounds for the vector that minimises the smallest check margin.
 
