@@ -406,7 +406,8 @@ class _Objective:
         return np.array([self._value(r) for r in recs])
 
 
-def worst_case_search(case: Case, seed: int = 0, maxiter: int = WorstCaseSpec.maxiter, popsize: int = WorstCaseSpec.popsize, jobs: int = 1,
+def worst_case_search(case: Case, seed: int = 0, maxiter: int = WorstCaseSpec.maxiter,
+                      popsize: int = WorstCaseSpec.popsize, jobs: int = 1,
                       only: list[int] | None = None) -> dict[str, Any]:
     """Search the parameter bounds for the vector that minimises the smallest check margin.
 
