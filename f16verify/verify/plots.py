@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import math
+import threading
 from contextlib import contextmanager
 
 import numpy as np
@@ -49,9 +50,52 @@ def figure(nrows: int, ncols: int, **kwargs):
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
-def panels(nrows: int, ncols: int = 1, panel_height: float = 2.0, right: float = RIGHT_IN, **kwargs):
+_POOL = threading.local()  # per thread: {layout: (fig, axes)} of the figures panels(reuse=True) made
+
+
+def _cleared(fig, axes):
+    """``(fig, axes)`` with everything a figure function adds taken out again: lines, texts,
+    collections, patches, images, legends, titles, axis labels, log scales, fixed limits, the
+    colour cycle and the data limits.  What stays is what :func:`panels` made: the axes, their
+    layout and their ticks, whose making is half the cost of a figure."""
+    for ax in np.ravel(axes):
+        for artist in [*ax.lines, *ax.texts, *ax.collections, *ax.patches, *ax.images]:
+            artist.remove()
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+        for loc in ("left", "center", "right"):
+            ax.set_title("", loc=loc)
+        ax.set_xlabel("")
+        ax.set_ylabel("")
+        for axis, scale in ((ax.xaxis, ax.set_xscale), (ax.yaxis, ax.set_yscale)):
+            if axis.get_scale() != "linear":
+                scale("linear")
+        ax.set_autoscale_on(True)
+        ax.ignore_existing_data_limits = True  # the next data drawn sets the data limits anew
+        ax.set_prop_cycle(None)
+    if fig.get_suptitle():
+        fig.suptitle("")
+    return fig, axes
+
+
+def panels(nrows: int, ncols: int = 1, panel_height: float = 2.0, right: float = RIGHT_IN, reuse: bool = False,
+           **kwargs):
     """A report-width figure of ``nrows`` x ``ncols`` panels (each ``panel_height`` in high) with the
-    fixed margins above; ``right`` [in] leaves room for legends outside the axes."""
+    fixed margins above; ``right`` [in] leaves room for legends outside the axes.
+
+    ``reuse=True`` gives the figure of the same layout that this thread asked for last, cleared
+    (:func:`_cleared`) -- for figure functions that, like the time histories, draw on the panels
+    only and set a suptitle.  It draws the same SVG, byte for byte, as a new figure would
+    (``tests/test_figures.py``) in about half the time.  The figure stays in use until the next
+    call with that layout: save it before asking for another one.
+    """
+    if reuse:
+        key = (nrows, ncols, panel_height, right, tuple(sorted(kwargs.items())))
+        pool = _POOL.__dict__.setdefault("figures", {})
+        if key in pool:
+            return _cleared(*pool[key])
+        pool[key] = panels(nrows, ncols, panel_height, right, **kwargs)
+        return pool[key]
     height = TOP_IN + BOTTOM_IN + nrows * panel_height + (nrows - 1) * HSPACE_IN
     fig, axes = figure(nrows, ncols, figsize=(WIDTH_IN, height), **kwargs)
     fig.subplots_adjust(left=LEFT_IN / WIDTH_IN, right=1.0 - right / WIDTH_IN, top=1.0 - TOP_IN / height,
@@ -129,7 +173,7 @@ def _simulation_figure(result, title: str) -> str:
     loops = result.meta["loops"]
     t = result.t
     n = len(loops) + 2 + (1 if "V1" in loops else 0)
-    fig, axes = panels(n, 1, sharex=True)
+    fig, axes = panels(n, 1, sharex=True, reuse=True)
     k = 0
     for lid in loops:
         out = loop(lid).output
@@ -192,7 +236,7 @@ def inversion_figure(results: dict, title: str) -> str:
 
 
 def _inversion_figure(results: dict, title: str) -> str:
-    fig, axes = panels(2, 1, panel_height=2.4, sharex=True)
+    fig, axes = panels(2, 1, panel_height=2.4, sharex=True, reuse=True)
     unit = ""
     for name, r in results.items():
         unit = r.unit("nu")
@@ -222,7 +266,7 @@ def _actuator_figure(results: dict, title: str) -> str:
     from matplotlib.lines import Line2D
 
     n = len(results)
-    fig, axes = panels(2, n, panel_height=1.9, right=1.8, sharex="col", squeeze=False)
+    fig, axes = panels(2, n, panel_height=1.9, right=1.8, sharex="col", squeeze=False, reuse=True)
     for col, (name, r) in enumerate(results.items()):
         act = ELEVATOR if r.meta["actuator"] == "elevator" else THROTTLE
         scale, unit = (math.degrees(1.0), "deg") if act is ELEVATOR else (1.0, "-")
