@@ -150,3 +150,36 @@ else:
             return dispatcher
 
         return decorate(func) if func is not None else decorate
+
+
+if _NO_JIT:  # pragma: no cover - debug aid
+
+    def borrowed(array):
+        return array
+
+else:
+    from numba.core import cgutils
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def borrowed(typingctx, array):
+        """Inside a kernel: ``array`` without its reference count (a borrowed view of the same data).
+
+        numba counts the references of an array with an atomic operation every time the array is
+        passed to a function or taken out of a tuple.  In the closed-loop integrator that cost more
+        than half of the run time, and the counters of the tables every member of a batch shares
+        were written by all threads at once (measured, issue 12).  A borrowed view has no owner
+        (its meminfo is null), so the counting skips it.  It is valid while the array it was made
+        from lives: use it only for arrays the caller of the kernel holds (arguments), never for
+        an array the kernel allocates, and never return or store it.
+        """
+        def codegen(context, builder, signature, args):
+            src = context.make_array(array)(context, builder, value=args[0])
+            out = context.make_array(array)(context, builder)
+            for field in ("nitems", "itemsize", "data", "shape", "strides"):
+                setattr(out, field, getattr(src, field))
+            out.meminfo = cgutils.get_null_value(out.meminfo.type)
+            out.parent = cgutils.get_null_value(out.parent.type)
+            return out._getvalue()
+
+        return array(array), codegen

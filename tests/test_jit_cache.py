@@ -162,3 +162,25 @@ def test_a_kernel_defined_after_the_configuration_is_cached_too(tmp_path):
     out = subprocess.run([sys.executable, str(script), str(cache)], capture_output=True, text=True, check=True)
     assert "NullCache" not in out.stdout, out.stdout
     assert any(cache.rglob("*.nbi")), "the late kernel wrote no cache index"
+
+
+def test_borrowed_view_shares_the_data_and_leaves_the_owner_alone():
+    """A borrowed view (kernel-internal, no reference count) reads and writes the owner's data; the
+    owner's Python reference count is what it was (the view owns nothing)."""
+    import sys
+
+    import numpy as np
+
+    from f16verify._jit import borrowed, njit
+
+    @njit
+    def write_through(a):
+        b = borrowed(a)
+        c = b[1:]  # a view of a borrowed view
+        c[0] = 7.0
+        return b.shape[0], b.sum()
+
+    a = np.arange(4.0)
+    before = sys.getrefcount(a)
+    assert write_through(a) == (4, 12.0)
+    assert a[1] == 7.0 and sys.getrefcount(a) == before

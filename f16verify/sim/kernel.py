@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import njit
+from .._jit import borrowed, njit
 from ..fcs.controller import N_CTRL_PER_SLOT, N_SLOTS, SLOT_LOG_DTYPE, LawOptions, controller_stage
 from ..plant import aircraft as AC
 from ..plant import envelope as E
@@ -175,6 +175,20 @@ def flown_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
 
 
 @njit
+def _borrowed_tables(t):
+    return AeroTables(borrowed(t.tab), borrowed(t.grid), borrowed(t.smooth))
+
+
+@njit
+def borrowed_model(m):
+    """``m`` with its table arrays borrowed (:func:`~f16verify._jit.borrowed`): valid while ``m`` lives."""
+    return ClosedLoop(m.slots, m.law, m.elevator, m.throttle, m.plant, _borrowed_tables(m.plant_tables),
+                      m.plant_surface, m.onboard, _borrowed_tables(m.onboard_tables), m.onboard_mode,
+                      EngineTables(borrowed(m.engine.thrust), borrowed(m.engine.grid)), m.trim_elevator,
+                      m.trim_throttle, m.onboard_elevator, m.elevator_delay, m.plant_is_onboard)
+
+
+@njit
 def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
     """Integrate ``n_steps`` RK4 steps of the closed loop ``m`` from ``x0``.
 
@@ -185,12 +199,21 @@ def run_closed_loop(x0, n_steps, dt, cmds, m, log, slot_log):
     tolerance of :func:`flown_derivative`).
     """
     nx = x0.shape[0]
-    xs = x0.copy()
-    kk = np.empty((4, nx))  # the four stage derivatives
-    tmp = np.empty(nx)
-    qv = np.zeros(2, AC.QUANTITY_DTYPE)  # on-board, plant: records of a live array (see _jit.py)
-    y = np.zeros(3)
-    scratch_log = np.zeros(N_SLOTS, SLOT_LOG_DTYPE)  # stages 2-4 are not logged
+    # the work arrays live here, for the whole call of _integrate, which uses borrowed views of
+    # them and of every argument (no reference counting in the loop; see _jit.borrowed)
+    return _integrate(x0.copy(), np.empty((4, nx)), np.empty(nx), np.zeros(2, AC.QUANTITY_DTYPE), np.zeros(3),
+                      np.zeros(N_SLOTS, SLOT_LOG_DTYPE), n_steps, dt, cmds, m, log, slot_log)
+
+
+@njit
+def _integrate(xs_owned, kk_owned, tmp_owned, qv_owned, y_owned, scratch_owned, n_steps, dt, cmds_owned, m_owned,
+               log_owned, slot_log_owned):
+    """The RK4 loop of :func:`run_closed_loop` on borrowed views of its (caller-held) arrays."""
+    xs, kk, tmp, y = borrowed(xs_owned), borrowed(kk_owned), borrowed(tmp_owned), borrowed(y_owned)
+    qv = borrowed(qv_owned)  # on-board, plant: records of a live array (see _jit.py)
+    scratch_log = borrowed(scratch_owned)  # stages 2-4 are not logged
+    cmds, log, slot_log = borrowed(cmds_owned), borrowed(log_owned), borrowed(slot_log_owned)
+    m = borrowed_model(m_owned)
     eta_prev = m.trim_elevator
     flags = 0
     for k in range(n_steps + 1):
