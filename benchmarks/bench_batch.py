@@ -1,16 +1,19 @@
 """Batched closed-loop runs (issue 12, item 3): RK4 steps per wall second, by members and threads.
 
-Run on demand:  python benchmarks/bench_batch.py [--members 10,100,1000] [--threads 1,2] [--duration 10]
+Run on demand:  python benchmarks/bench_batch.py [--members 10,100,1000] [--threads 1,2] [--duration 10] [--repeat 3]
 
 alpha2 + V1 with PCH, a 3 deg alpha step at 1 s, RK4 at dt = 0.01 s; every member has its own
 elevator bandwidth (0.8-1.2 x Table 1), so no two runs are alike.  A member logs every signal at
 every step (the batch writes what fly() writes).  The first call (compilation or the on-disk
 cache) is reported separately and excluded.  Goal (issue 12): >= 600,000 steps/s for 1,000 members.
+Each size is flown ``--repeat`` times: the best and the median wall time are printed (this VM's
+timings vary by +-25 % from run to run; the best is the machine's speed, as timeit reports it).
 """
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 from dataclasses import replace
 
@@ -20,6 +23,7 @@ def main() -> None:
     ap.add_argument("--members", default="10,100,1000")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     import numba
 
@@ -39,13 +43,15 @@ def main() -> None:
         numba.set_num_threads(threads)
         for m in (int(v) for v in args.members.split(",")):
             scs = members(m)
-            t = time.perf_counter()
-            fly_batch(scs)
-            wall = time.perf_counter() - t
+            walls = []
+            for _ in range(args.repeat):
+                t = time.perf_counter()
+                fly_batch(scs)
+                walls.append(time.perf_counter() - t)
             steps = m * scs[0].n_steps
-            print(f"threads {threads}  members {m:>5}: {wall:7.2f} s, {steps / wall:>10,.0f} steps/s "
-                  f"({steps / wall * 0.01:,.0f} sim-s/wall-s)")
-
+            best, med = min(walls), statistics.median(walls)
+            print(f"threads {threads}  members {m:>5}: best {best:6.2f} s, {steps / best:>10,.0f} steps/s "
+                  f"({steps / best * 0.01:,.0f} sim-s/wall-s); median {med:6.2f} s, {steps / med:>10,.0f} steps/s")
 
 if __name__ == "__main__":
     main()

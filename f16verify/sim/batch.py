@@ -99,7 +99,10 @@ def fly_batch(scenarios: Sequence[Scenario]) -> list[SimulationResult]:
     for p in prepared[1:]:
         _append(models, p.model)
     x0s = np.stack([p.x0 for p in prepared])
-    cmds = np.stack([stage_commands(sc, p) for sc, p in zip(scenarios, prepared)])
+    cmds = np.zeros((m, n + 1, 3, N_SLOTS))
+    signal_cache: dict = {}
+    for i, (sc, p) in enumerate(zip(scenarios, prepared)):
+        stage_commands(sc, p, cmds[i], signal_cache)
     logs = np.zeros((m, n + 1), K.LOG_DTYPE)
     slot_logs = np.zeros((m, n + 1, N_SLOTS), SLOT_LOG_DTYPE)
     status = np.zeros((m, STATUS_FIELDS))

@@ -111,30 +111,57 @@ def fly(scenario: Scenario) -> SimulationResult:
     return result_of(scenario, prepared, log, slot_log, status)
 
 
-def stage_commands(scenario: Scenario, prepared: Prepared) -> np.ndarray:
-    """The external commands on the RK4 stage grid, ``[k, stage, slot]`` at t_k, t_k + h/2, t_k + h."""
+def stage_commands(scenario: Scenario, prepared: Prepared, out: np.ndarray | None = None,
+                   signal_cache: dict | None = None) -> np.ndarray:
+    """The external commands on the RK4 stage grid, ``[k, stage, slot]`` at t_k, t_k + h/2, t_k + h.
+
+    ``out``: a zeroed array of that shape to fill (default: a new one); ``signal_cache``: a dict
+    that keeps each command signal's values on the grid for the next scenario with the same
+    signal, step and length (the members of a batch share their commands).
+    """
     h, n = scenario.step, scenario.n_steps
-    t = np.arange(n + 1) * h
-    cmds = np.zeros((n + 1, 3, N_SLOTS))
+    cmds = np.zeros((n + 1, 3, N_SLOTS)) if out is None else out
     for lid in scenario.external:
         cmd = scenario.commands.get(lid)
         rel = cmd.relative if cmd is not None else True
         sig = cmd.signal if cmd is not None else Constant(0.0)
         base = prepared.trim_values[lid] if rel else 0.0
-        for stage, off in enumerate((0.0, 0.5 * h, h)):
-            cmds[:, stage, scenario.slot_of[lid]] = base + sig(t + off)
+        cmds[:, :, scenario.slot_of[lid]] = base + _stage_values(sig, h, n, signal_cache)
     return cmds
+
+
+def _stage_values(sig, h: float, n: int, cache: dict | None) -> np.ndarray:
+    """``sig`` at t_k, t_k + h/2 and t_k + h for k = 0..n, shape (n + 1, 3); kept in ``cache``."""
+    try:
+        key = (sig, h, n) if cache is not None else None
+        if key in cache:
+            return cache[key]
+    except TypeError:  # no cache, or a signal that cannot be a key
+        key = None
+    t = np.arange(n + 1) * h
+    values = np.stack([sig(t + off) for off in (0.0, 0.5 * h, h)], axis=1)
+    if key is not None:
+        cache[key] = values
+    return values
+
+
+def _read_only(view: np.ndarray) -> np.ndarray:
+    view.flags.writeable = False
+    return view
 
 
 def result_of(scenario: Scenario, prepared: Prepared, log: np.ndarray, slot_log: np.ndarray,
               status: K.RunStatus) -> SimulationResult:
-    """The :class:`SimulationResult` of a kernel run (one sample per ``dt``)."""
+    """The :class:`SimulationResult` of a kernel run (one sample per ``dt``).
+
+    Its signals are read-only views of the kernel's logs (no copy: a batch of 1,000 members
+    spent 0.25 s copying them), which they keep alive."""
     keep = slice(0, status.last + 1, scenario.substeps)
     rows, slot_rows = log[keep], slot_log[keep]
-    sig = {name: rows[name].copy() for name in K.LOG_DTYPE.names}
+    sig = {name: _read_only(rows[name]) for name in K.LOG_DTYPE.names}
     for lid, s in scenario.slot_of.items():
         for name in SLOT_LOG:
-            sig[f"{lid}.{name}"] = slot_rows[name][:, s].copy()
+            sig[f"{lid}.{name}"] = _read_only(slot_rows[name][:, s])
     meta = {"scenario": scenario, "trim": prepared.trim, "trim_values": prepared.trim_values,
             "loops": list(scenario.slot_of), "inversion_flags": int(status.inversion_flags)}
     if status.code != E.OK:
