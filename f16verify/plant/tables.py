@@ -30,7 +30,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import ensure_kernels
+from .._jit import borrowed, ensure_kernels, njit
 from . import smooth as SM
 from .smooth import smooth_coefficients
 
@@ -245,3 +245,15 @@ def smooth_node_errors(tables: AeroTables, raw: dict, variant: str = "sonneveldt
             err = max(err, abs(SM.poly1_alpha(sc, SM.S_ALPHA0 + n, ii, a1[i] - a1[ii])[0] - want))
         out[name] = err
     return out
+
+
+@njit
+def borrowed_aero(t):
+    """``t`` (:class:`AeroTables`) with borrowed arrays (:func:`~f16verify._jit.borrowed`): valid while ``t`` lives."""
+    return AeroTables(borrowed(t.tab), borrowed(t.grid), borrowed(t.smooth))
+
+
+@njit
+def borrowed_engine(e):
+    """``e`` (:class:`EngineTables`) with borrowed arrays: valid while ``e`` lives."""
+    return EngineTables(borrowed(e.thrust), borrowed(e.grid))

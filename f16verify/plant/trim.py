@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -120,6 +121,14 @@ def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
             raise UsageError(f"trim: {name} must be a finite number, not {value!r:.60}")
     FlightCondition(speed, altitude, gamma).check()
+    return _solved_trim(aircraft, float(speed), float(altitude), float(gamma), tol, max_iter)
+
+
+@lru_cache(maxsize=4096)
+def _solved_trim(aircraft: F16, speed: float, altitude: float, gamma: float, tol: float, max_iter: int) -> TrimPoint:
+    """The Newton iteration of :func:`trim`, remembered per process: a trim is a pure function of the
+    (frozen, hashable) aircraft and the condition, and a run-all worker trims the same conditions
+    for many cases (every envelope map the same grid).  A failure raises again every time."""
     z = np.array([math.radians(5.0), math.radians(-2.0), 0.3])  # A-08 initial guess
     scale = np.array([1.0, 1.0, 1.0 / 1.0])
     lo = np.array([math.radians(E.ALPHA_DEG[0]), math.radians(E.ELEVATOR_DEG[0]), 0.0])

@@ -34,13 +34,14 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._jit import ensure_kernels, njit
+from .._jit import borrowed, ensure_kernels, njit
 from ..fcs.inversion import ALLOCATION, ANALYTICAL, INVERSION_METHODS, loop_law, qdot_allocation, qdot_analytical
 from ..fcs.loops import loop
 from ..plant import aerodynamics as A
 from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.aircraft import F16
+from ..plant.tables import borrowed_aero, borrowed_engine
 from ..plant.trim import A08, trim
 from .rk4 import STAGE_C, combine, first_nonfinite, stage_state
 from .result import COMPLETED, STOPPED, SimulationResult
@@ -100,10 +101,21 @@ def run_inversion_test(code, x0, u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, 
     ANALYTICAL; ``rate_mode``: one of :data:`~f16verify.sim.scenario.RATE_MODES`; ``log``: one
     :data:`LOG_DTYPE` record per sample of ``nu``.
     """
-    n = nu.shape[0]
-    x = x0.copy()
+    # the work arrays live here, for the whole call of _inversion_loop, which works on borrowed
+    # views of them and of every argument (no reference counting in the loop; see _jit.borrowed)
     rec = np.zeros(3, AC.QUANTITY_DTYPE)  # on-board, plant, RK4 scratch: records of a live array (see _jit.py)
-    kk, tmp = np.empty((4, AC.N_STATE)), np.empty(AC.N_STATE)
+    return _inversion_loop(code, x0.copy(), u0, nu, hs, p_pl, tabs_pl, p_ob, tabs_ob, eng, mode, plant_mode,
+                           method, rate_mode, log, rec, np.empty((4, AC.N_STATE)), np.empty(AC.N_STATE))
+
+
+@njit
+def _inversion_loop(code, x_owned, u0, nu_owned, hs, p_pl, tabs_pl_owned, p_ob, tabs_ob_owned, eng_owned, mode,
+                    plant_mode, method, rate_mode, log_owned, rec_owned, kk_owned, tmp_owned):
+    """The loop of :func:`run_inversion_test` on borrowed views of its (caller-held) arrays."""
+    x, nu, log, rec = borrowed(x_owned), borrowed(nu_owned), borrowed(log_owned), borrowed(rec_owned)
+    kk, tmp = borrowed(kk_owned), borrowed(tmp_owned)
+    tabs_pl, tabs_ob, eng = borrowed_aero(tabs_pl_owned), borrowed_aero(tabs_ob_owned), borrowed_engine(eng_owned)
+    n = nu.shape[0]
     eta_1, eta_2, eta_3 = u0[0], u0[0], u0[0]  # eta_{k-1}, eta_{k-2}, eta_{k-3}
     dth_1 = u0[1]
     for k in range(n):

@@ -23,7 +23,7 @@ from ..fcs.controller import N_CTRL_PER_SLOT, N_SLOTS, SLOT_LOG_DTYPE, LawOption
 from ..plant import aircraft as AC
 from ..plant import envelope as E
 from ..plant.actuators import ActuatorParams, actuator_clamp, actuator_derivative, effective_rate
-from ..plant.tables import AeroTables, EngineTables
+from ..plant.tables import AeroTables, EngineTables, borrowed_aero, borrowed_engine
 from .rk4 import STAGE_C, combine, first_nonfinite, stage_state
 
 I_ETA, I_ETA_RATE, I_DTH, I_DTH_RATE = range(AC.N_STATE, AC.N_STATE + 4)
@@ -175,16 +175,11 @@ def flown_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
 
 
 @njit
-def _borrowed_tables(t):
-    return AeroTables(borrowed(t.tab), borrowed(t.grid), borrowed(t.smooth))
-
-
-@njit
 def borrowed_model(m):
     """``m`` with its table arrays borrowed (:func:`~f16verify._jit.borrowed`): valid while ``m`` lives."""
-    return ClosedLoop(m.slots, m.law, m.elevator, m.throttle, m.plant, _borrowed_tables(m.plant_tables),
-                      m.plant_surface, m.onboard, _borrowed_tables(m.onboard_tables), m.onboard_mode,
-                      EngineTables(borrowed(m.engine.thrust), borrowed(m.engine.grid)), m.trim_elevator,
+    return ClosedLoop(m.slots, m.law, m.elevator, m.throttle, m.plant, borrowed_aero(m.plant_tables),
+                      m.plant_surface, m.onboard, borrowed_aero(m.onboard_tables), m.onboard_mode,
+                      borrowed_engine(m.engine), m.trim_elevator,
                       m.trim_throttle, m.onboard_elevator, m.elevator_delay, m.plant_is_onboard)
 
 
