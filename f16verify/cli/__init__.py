@@ -115,14 +115,15 @@ def _run_into(paths, folder, pdf: bool, jobs: int, member=None, full_timeseries:
     import time
 
     from ..report.writer import write_report
-    from ..verify.suite import build_document, run_cases
+    from ..verify.suite import build_document, case_costs, run_cases
 
     started = dt.datetime.now(dt.timezone.utc)
+    costs = case_costs(folder.target / "results.json")  # the previous report's times order the work
     t0 = time.perf_counter()
     if _quiet():
         def progress(rec, done, total):
             typer.echo(summary.verdict_line(rec, done, total))
-        records, errors = run_cases(paths, folder.path, jobs, progress, member, full_timeseries)
+        records, errors = run_cases(paths, folder.path, jobs, progress, member, full_timeseries, costs)
     else:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -133,7 +134,7 @@ def _run_into(paths, folder, pdf: bool, jobs: int, member=None, full_timeseries:
                 # printed through the bar's console: the line stays above the bar
                 bar.console.print(summary.verdict_line(rec, done, total), markup=False, highlight=False)
                 bar.update(task, completed=done)
-            records, errors = run_cases(paths, folder.path, jobs, progress, member, full_timeseries)
+            records, errors = run_cases(paths, folder.path, jobs, progress, member, full_timeseries, costs)
     if len(errors) == len(paths):  # no case could even be run: keep the report already in `out`
         for line in errors:
             typer.echo(f"error: {line}", err=True)

@@ -74,9 +74,26 @@ def campaign_case(path: str | Path, out_dir: Path, **campaign) -> dict:
     return add_campaign(record, case, **campaign)
 
 
+#: the expected cost [s] of a case no earlier run timed: a campaign flies its runs many times
+UNTIMED_COST_S, UNTIMED_CAMPAIGN_COST_S = 1.0, 5.0
+
+
+def case_costs(results_json: Path) -> dict[str, float]:
+    """``{case id: wall time [s]}`` of an earlier run's results.json ({} when there is none or it
+    cannot be read: the times only order the work, they never change a result)."""
+    import json
+
+    try:
+        doc = json.loads(Path(results_json).read_text(encoding="utf-8"))
+        return {str(c["id"]): float(c["wall_time_s"]) for c in doc["cases"] if "wall_time_s" in c}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
 def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
               progress: Callable[[dict, int, int], None] | None = None,
-              member: tuple | None = None, full_timeseries: bool = False) -> tuple[list[dict], list[str]]:
+              member: tuple | None = None, full_timeseries: bool = False,
+              costs: dict[str, float] | None = None) -> tuple[list[dict], list[str]]:
     """Run every loadable case; returns (records in input order, one-line errors).
 
     A case file that cannot be loaded, or a case that cannot be run, gives an error line and a
@@ -84,6 +101,11 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
     member k of each case instead of the nominal case (:func:`.campaign.member_case`);
     ("values", "NAME=VALUE,...") flies it with those parameter values; ``full_timeseries``
     writes every sample of every run (default: decimated, :data:`.runner.DISPLAY_ROWS`).
+
+    With ``jobs`` > 1 the longest cases start first (their ``costs`` [s], e.g. :func:`case_costs`
+    of the previous report; else :data:`UNTIMED_COST_S`, a campaign case
+    :data:`UNTIMED_CAMPAIGN_COST_S`), so that no long case starts last and leaves a worker idle;
+    ``progress`` is called as each case finishes.  The order changes no number of any record.
 
     An interrupt (``KeyboardInterrupt``) stops the workers at once (:mod:`.workers`) and raises
     :class:`~f16verify.errors.Interrupted` with the number of cases that had finished.
@@ -93,9 +115,13 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
     errors: list[str] = []
     todo = []
     seen: dict[str, Path] = {}  # case id -> the file that has it (ids name the output folders cases/<id>/)
+    expected: dict[int, float] = {}
     for i, p in enumerate(paths):
         try:
-            case_id = load_case(p).id
+            case = load_case(p)
+            case_id = case.id
+            expected[i] = (costs or {}).get(case_id, UNTIMED_CAMPAIGN_COST_S if case.uncertainty is not None
+                                            else UNTIMED_COST_S)
             if case_id in seen:
                 raise CaseError(f"{p}: id: {case_id!r} is the id of {seen[case_id]} too; ids are unique in a run")
             seen[case_id] = p
@@ -116,11 +142,16 @@ def run_cases(paths: list[Path], out_dir: Path, jobs: int = 1,
 
     try:
         if jobs > 1 and len(todo) > 1:
+            from concurrent.futures import as_completed
+
             with worker_pool(jobs) as pool:
-                futures = {i: pool.submit(_run_one, (str(paths[i]), str(out_dir), member, full_timeseries)) for i in todo}
-                for i in todo:
+                longest_first = sorted(todo, key=lambda i: -expected[i])  # stable: ties in input order
+                futures = {pool.submit(_run_one, (str(paths[i]), str(out_dir), member, full_timeseries)): i
+                           for i in longest_first}
+                for future in as_completed(futures):
+                    i = futures[future]
                     try:
-                        outcome = futures[i].result()
+                        outcome = future.result()
                     except Exception as exc:  # noqa: BLE001 - a worker that died (BrokenProcessPool)
                         message = f"{paths[i]}: worker process failed: {type(exc).__name__}: {exc}"
                         outcome = (error_record(paths[i], message), message)

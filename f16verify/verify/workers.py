@@ -63,6 +63,19 @@ def init_worker(owner: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     die_with_parent(owner)
+    one_kernel_thread()
+
+
+def one_kernel_thread() -> None:
+    """Parallel kernels (a campaign's batch) of this process run on one thread: the pool's processes
+    share the cores already, and two workers with a thread per core each slowed a campaign down
+    twofold (measured, S5-5: 2.9 -> 6.7 s)."""
+    from .._jit import NO_JIT
+
+    if not NO_JIT:
+        import numba
+
+        numba.set_num_threads(1)
 
 
 def stop_pool(pool: ProcessPoolExecutor, grace: float = STOP_GRACE) -> None:
