@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -113,9 +114,9 @@ class AircraftConstants:
         """(x_ref - x_cg)/cbar = 0.05 (I-11)."""
         return (self.x_ref - self.x_cg) / self.chord
 
-    @property
+    @cached_property
     def params(self) -> AircraftParams:
-        """The kernel record of these constants."""
+        """The kernel record of these constants (made once per instance: the constants are frozen)."""
         return AircraftParams(float(self.mass), float(self.wing_area), float(self.chord), float(self.iyy),
                               float(self.cg_arm), float(self.z_tp), float(self.g), bool(self.use_eta_el),
                               bool(self.lift_damping), bool(self.elevator_acceleration_lift),
