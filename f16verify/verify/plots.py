@@ -23,6 +23,10 @@ WIDTH_IN = 12.0
 #: fixed margins [in] (no tight-bbox pass, which draws a figure twice): y labels on the left, the
 #: legends outside the axes on the right, a suptitle on top, x tick labels and label at the bottom
 LEFT_IN, RIGHT_IN, TOP_IN, BOTTOM_IN, HSPACE_IN, WSPACE_IN = 0.9, 2.4, 0.7, 0.5, 0.45, 1.0
+#: axis label positions [in] from the axes: the y label's centre left of the axes (room for tick labels
+#: of up to 7 characters), the x label's top below it.  Fixed, so that drawing places no label by the
+#: tick labels of every panel that shares the axis (a third of a time history's draw time)
+YLABEL_IN, XLABEL_IN = 0.68, 0.26
 #: a line is drawn with at most this many points (min/max per bin beyond it, see :func:`display_points`)
 MAX_POINTS = 800
 STYLE = {"svg.hashsalt": "f16verify", "svg.fonttype": "none", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
@@ -101,6 +105,11 @@ def panels(nrows: int, ncols: int = 1, panel_height: float = 2.0, right: float =
     fig.subplots_adjust(left=LEFT_IN / WIDTH_IN, right=1.0 - right / WIDTH_IN, top=1.0 - TOP_IN / height,
                         bottom=BOTTOM_IN / height, hspace=HSPACE_IN / panel_height,
                         wspace=WSPACE_IN * ncols / (WIDTH_IN - LEFT_IN - right - WSPACE_IN * (ncols - 1)))
+    width = (WIDTH_IN - LEFT_IN - right - WSPACE_IN * (ncols - 1)) / ncols  # of one panel
+    for ax in np.ravel(axes):
+        ax.yaxis.set_label_coords(-YLABEL_IN / width, 0.5)
+        ax.xaxis.set_label_coords(0.5, -XLABEL_IN / panel_height)
+        ax.xaxis.label.set_verticalalignment("top")
     return fig, axes
 
 
