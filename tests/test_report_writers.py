@@ -558,3 +558,41 @@ def test_report_pdf_is_the_compact_document(tmp_path):
     assert "pdf" in paths, paths["pdf_message"]
     assert (out / "report.pdf").read_bytes().startswith(b"%PDF")
     assert not (out / "index.html").read_text(encoding="utf-8").count("This printed report is the compact one")
+
+
+def test_background_pdf_reports_what_its_process_did(tmp_path):
+    """The PDF drawn in a forked process: its result comes back; a failure or a process that ends
+    without a result is a false PdfResult with the reason, never an exception of the report."""
+    import os
+    import signal
+
+    from f16verify.report.pdf import BackgroundPdf, PdfResult
+
+    with BackgroundPdf(lambda: PdfResult(True, f"drawn by {os.getpid()}")) as job:
+        result = job.result()
+    assert result and result.message != f"drawn by {os.getpid()}"  # another process drew it
+
+    def broken():
+        raise RuntimeError("no fonts")
+    result = BackgroundPdf(broken).result()
+    assert not result and "RuntimeError: no fonts" in result.message
+
+    def killed():
+        os.kill(os.getpid(), signal.SIGKILL)
+    result = BackgroundPdf(killed).result()
+    assert not result and "ended without a result" in result.message
+
+
+def test_background_pdf_is_stopped_when_the_report_fails(tmp_path):
+    import time
+
+    from f16verify.report.pdf import BackgroundPdf, PdfResult
+
+    def slow():
+        time.sleep(30)
+        return PdfResult(True)
+    job = None
+    with pytest.raises(KeyboardInterrupt):
+        with BackgroundPdf(slow) as job:
+            raise KeyboardInterrupt
+    assert job._process is not None and not job._process.is_alive()

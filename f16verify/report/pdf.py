@@ -11,6 +11,7 @@ import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 INSTALL_HINT = ("install it with: pip install 'f16verify[pdf]'  (WeasyPrint), and on Debian/Ubuntu the system "
                 "libraries: apt-get install libpango-1.0-0 libpangoft2-1.0-0 fonts-dejavu-core")
@@ -96,3 +97,66 @@ def write_pdf(source: Path | str, pdf_path: Path, base_dir: Path | None = None) 
         logger.removeFilter(_not_svg_noise)
     elapsed = time.perf_counter() - start
     return PdfResult(True, f"PDF written to {pdf_path} in {elapsed:.2f} s", elapsed)
+
+
+class BackgroundPdf:
+    """``render()`` -> :class:`PdfResult` in a forked process, so that the PDF is drawn while this
+    process writes the HTML page (each takes a core; the PDF is the longest phase of run-all).
+
+    Where fork is not available the work runs in :meth:`result`, as before.  The child ignores
+    Ctrl-C; :meth:`stop` (called on any exception of the parent, see :meth:`__exit__`) ends it.
+    A child that ends without a result (killed, crashed) gives a false :class:`PdfResult`.
+    """
+
+    def __init__(self, render: Callable[[], PdfResult]):
+        import multiprocessing as mp
+
+        self._render, self._process, self._conn = render, None, None
+        if "fork" not in mp.get_all_start_methods():
+            return
+        ctx = mp.get_context("fork")
+        receive, send = ctx.Pipe(duplex=False)
+        self._process = ctx.Process(target=self._child, args=(send,), name="f16verify-pdf", daemon=True)
+        self._process.start()
+        send.close()
+        self._conn = receive
+
+    def _child(self, send) -> None:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            result = self._render()
+        except BaseException as exc:  # noqa: BLE001 - reported to the parent as a failed PDF
+            result = PdfResult(False, f"PDF not written: {type(exc).__name__}: {exc}")
+        send.send(result)
+        send.close()
+
+    def result(self) -> PdfResult:
+        """The PDF's outcome (waits for the child)."""
+        if self._process is None:
+            return self._render()
+        try:
+            result = self._conn.recv()
+        except EOFError:
+            result = None
+        self._process.join()
+        if result is None:
+            return PdfResult(False, f"PDF not written: its renderer process ended without a result "
+                                    f"(exit code {self._process.exitcode})")
+        return result
+
+    def stop(self) -> None:
+        if self._process is not None and self._process.is_alive():
+            self._process.terminate()
+            self._process.join(1.0)
+            if self._process.is_alive():
+                self._process.kill()
+                self._process.join()
+
+    def __enter__(self) -> "BackgroundPdf":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is not None:
+            self.stop()

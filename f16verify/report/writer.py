@@ -12,6 +12,7 @@ import json
 import os
 import shutil
 from collections.abc import Callable, Mapping
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,7 @@ from ..files import limit_from_env, read_bytes
 from ..schema import ResultsError, dumps, validate
 from .html import render_html, render_pdf_html
 from .junit import junit_xml
-from .pdf import write_pdf
+from .pdf import BackgroundPdf, PdfResult, write_pdf
 from .svg import figure_key, inline_figures
 
 RESULTS, JUNIT, HTML, PDF = "results.json", "junit.xml", "index.html", "report.pdf"
@@ -118,13 +119,19 @@ def _render(doc: dict[str, Any], text: str, out_dir: Path, pdf: bool, keep_old_p
         (out_dir / PDF).unlink(missing_ok=True)
     _replace(out_dir / RESULTS, text.encode("utf-8"))
     out["junit"] = _replace(out_dir / JUNIT, junit_xml(doc))
-    phase(HTML)
-    _replace(out_dir / HTML, render_html(doc, out_dir, svgs).encode("utf-8"))
-    out["html"] = out_dir / HTML
-    if pdf:
-        phase(PDF)
+
+    def render_pdf() -> PdfResult:
         # the compact document (summary, failures, traceability, a block per case), not the full page
-        result = write_pdf(render_pdf_html(doc, out_dir, svgs), out_dir / PDF, base_dir=out_dir)
+        return write_pdf(render_pdf_html(doc, out_dir, svgs), out_dir / PDF, base_dir=out_dir)
+
+    with BackgroundPdf(render_pdf) if pdf else nullcontext() as pdf_job:  # drawn while the page is written
+        phase(HTML)
+        _replace(out_dir / HTML, render_html(doc, out_dir, svgs).encode("utf-8"))
+        out["html"] = out_dir / HTML
+        if pdf:
+            phase(PDF)
+            result = pdf_job.result()
+    if pdf:
         if result:
             out["pdf"] = out_dir / PDF
         else:
