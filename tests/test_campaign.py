@@ -151,6 +151,22 @@ def test_campaign_is_the_same_with_two_workers_and_failed_members_fail():
     assert m["params"] == one["members"][2]["params"] and m["passed"]
 
 
+def test_chunks_hold_at_most_their_memory_and_change_no_number(monkeypatch):
+    from f16verify.verify import campaign as C
+
+    c = case_from_dict(copy.deepcopy(CASE))
+    sizes = []
+    chunk = C._chunk
+    monkeypatch.setattr(C, "_chunk", lambda args: sizes.append(len(args[2])) or chunk(args))
+    whole = run_campaign(c, 8, seed=11)
+    assert sizes == [2, 2, 2, 2]  # samples / (4 jobs)
+    sizes.clear()
+    monkeypatch.setattr(C, "MAX_CHUNK_LOG_MIB", 1.5 * C.member_log_bytes(c) / 2**20)  # room for one member
+    assert json.dumps(run_campaign(c, 8, seed=11)) == json.dumps(whole)
+    assert sizes == [1] * 8
+    assert C.member_log_bytes(c) == (c.runs[0].scenario.n_steps + 1) * 417  # 177 B + 3 slots of 80 B a step
+
+
 CASE_TOML = """
 id = "MC-CLI"
 title = "q1 + V1 under uncertainty"

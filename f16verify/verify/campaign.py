@@ -29,6 +29,10 @@ from .uncertainty import WorstCaseSpec, perturbed
 from .workers import worker_pool
 
 CONFIDENCE = 0.95
+#: the most log memory [MiB] one chunk of members holds (every signal of every step of every run of
+#: the case, until the chunk's members are judged): a chunk holds fewer members when they need more,
+#: so that a campaign of any size fits in memory (10,000 members of a 60 s run would need 25 GB)
+MAX_CHUNK_LOG_MIB = 256
 WORST_MARGIN = 1e3  # the objective's floor: a margin of -inf (no finite value) counts as -1e3
 
 
@@ -170,6 +174,16 @@ def fly_many(case: Case, members: list[dict[str, float]]) -> list[dict[str, Any]
     return [records[i] for i in range(len(members))]
 
 
+def member_log_bytes(case: Case) -> int:
+    """The bytes a member's runs log (kernel records of every step: :data:`~f16verify.sim.kernel.LOG_DTYPE`
+    and one :data:`~f16verify.fcs.controller.SLOT_LOG_DTYPE` per loop slot), at least 1."""
+    from ..fcs.controller import N_SLOTS, SLOT_LOG_DTYPE
+    from ..sim.kernel import LOG_DTYPE
+
+    row = LOG_DTYPE.itemsize + N_SLOTS * SLOT_LOG_DTYPE.itemsize
+    return max(1, sum((int(getattr(run.scenario, "n_steps", 0)) + 1) * row for run in case.runs))
+
+
 def _chunk(args) -> list[dict]:
     case, seed, ks = args
     from .._jit import ensure_kernels
@@ -257,7 +271,7 @@ def fly_members(case: Case, samples: int, seed: int = 0, jobs: int = 1, progress
     :class:`~f16verify.errors.Interrupted` is raised when none had.
     """
     ks = list(range(samples))
-    size = max(1, math.ceil(samples / max(1, jobs * 4)))
+    size = max(1, min(math.ceil(samples / max(1, jobs * 4)), int(MAX_CHUNK_LOG_MIB * 2**20 // member_log_bytes(case))))
     tasks = [(case, seed, ks[i:i + size]) for i in range(0, samples, size)]
     members: list[dict] = []
     interrupted = False
