@@ -237,6 +237,9 @@ def check_applicable(mutants: list[Mutant]) -> list[str]:
     return problems
 
 
+MUTATION_LIST_TEST = "tests/test_mutation_list.py::test_every_mutant_still_applies"
+
+
 def run_one(m: Mutant, timeout: float) -> dict:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix=f"mutant-{m.id}-") as tmp:
@@ -255,7 +258,10 @@ def run_one(m: Mutant, timeout: float) -> dict:
                    PYTHONDONTWRITEBYTECODE="1", NUMBA_NUM_THREADS="1")
         env.pop("NUMBA_CACHE_DIR", None)
         try:
-            out = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"], cwd=tree,
+            # without the check that every mutant's snippet is in its file: a mutant removes its own
+            # snippet, so that test would "kill" every mutant the physics tests let through
+            out = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                                  "--deselect", MUTATION_LIST_TEST], cwd=tree,
                                  env=env, capture_output=True, text=True, timeout=timeout)
             killed, rc = out.returncode != 0, out.returncode
             tail = [line for line in out.stdout.splitlines() if line.startswith(("FAILED", "ERROR"))]

@@ -15,3 +15,12 @@ def test_every_mutant_still_applies():
     stale = [m.id for m in mc.MUTANTS if (ROOT / m.file).read_text().count(m.old) != 1]
     assert not stale, stale
     assert len({m.id for m in mc.MUTANTS}) == len(mc.MUTANTS)
+
+
+def test_the_mutant_runs_leave_out_only_this_test():
+    spec = importlib.util.spec_from_file_location("mutation_check", ROOT / "scripts" / "mutation_check.py")
+    mc = importlib.util.module_from_spec(spec)
+    sys.modules["mutation_check"] = mc
+    spec.loader.exec_module(mc)
+    path, name = mc.MUTATION_LIST_TEST.split("::")
+    assert (ROOT / path).resolve() == Path(__file__).resolve() and name == test_every_mutant_still_applies.__name__

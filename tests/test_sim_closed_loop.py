@@ -166,3 +166,25 @@ def test_one_evaluation_serves_plant_and_onboard_model_only_when_they_agree():
     assert prepare(Scenario(loops=("alpha2",), duration=1.0, plant=F16(surface="smooth"),
                             derivative_mode="smooth")).model.plant_is_onboard
     assert not prepare(Scenario(loops=("alpha2",), duration=1.0, onboard=F16(variant="russell"))).model.plant_is_onboard
+
+
+def test_reference_model_follows_its_exact_solution_with_the_commands_at_the_stage_times():
+    """RK4 evaluates the command at t_k, t_k + h/2 and t_k + h: the q1 reference model (first order,
+    y_RM' = a0 (y_cmd - y_RM), PCH off so that the plant does not feed back) then matches its exact
+    response to a sine to 1e-7 of the amplitude at h = 0.01 s.  Commands held at t_k through a step
+    would leave an error of order h (1e-2 of it, measured)."""
+    import math
+
+    import numpy as np
+
+    from f16verify.sim import build_scenario, simulate
+    from f16verify.sim import signals as S
+
+    amp, w = math.radians(2.0), 2.0
+    kw = dict(loops=["q1", "V1"], commands={"q1": S.Sine(amp, angular_frequency=w)}, duration=3.0, dt=0.01,
+              pch=False)
+    sc = build_scenario(**kw)
+    a = sc.slots[sc.slot_of["q1"]].a[0]
+    r = simulate(**kw)
+    exact = amp * a / (a * a + w * w) * (a * np.sin(w * r.t) - w * np.cos(w * r.t) + w * np.exp(-a * r.t))
+    assert np.max(np.abs(r["q1.rm"] - exact)) < 1e-7 * amp  # measured 1.2e-8 of it; held commands: 1e-2
