@@ -154,7 +154,10 @@ def _refine(response, lo: np.ndarray, hi: np.ndarray, is_gain: np.ndarray, iters
         mid = np.sqrt(lo * hi)
         fm = f(mid)
         same = (fm > 0) == (flo > 0)
-        lo, flo, hi = np.where(same, mid, lo), np.where(same, fm, flo), np.where(same, hi, mid)
+        new_lo, new_hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        if np.array_equal(new_lo, lo) and np.array_equal(new_hi, hi):
+            break  # every bracket is two adjacent floats: the steps left would repeat this one exactly
+        lo, flo, hi = new_lo, np.where(same, fm, flo), new_hi
     return np.sqrt(lo * hi)
 
 

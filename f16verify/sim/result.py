@@ -38,7 +38,9 @@ class SimulationResult:
     """Every recorded signal as a named numpy array (``result["alpha2.rm"]``).
 
     ``status`` is ``"completed"`` or ``"stopped"``; a stopped run (envelope, divergence,
-    NaN) holds the samples up to the stop and the one-line ``reason``.
+    NaN) holds the samples up to the stop and the one-line ``reason``.  The signals of a
+    closed-loop run are read-only views of the kernel's log: copy one (``r["alpha"].copy()``)
+    to change it.
     """
 
     signals: dict[str, np.ndarray]
