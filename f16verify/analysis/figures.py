@@ -190,7 +190,10 @@ def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8.5, frameon=False)
     regions = ", ".join(f"{k}: Γ {r}" for k, r in emap.regions.items())
     fig.suptitle(title or f"Real closed loop {' + '.join(emap.loops)} over the envelope ({regions})", fontsize=10)
-    fig.tight_layout()
+    # fixed margins [in] (a tight layout draws the figure once more): y labels left, the colour bars'
+    # labels between and right of the panels, the suptitle on top, the legends below the x labels
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=0.6 / w, right=1.0 - 0.55 / w, top=1.0 - 0.45 / h, bottom=1.4 / h, wspace=0.25)
     return fig
 
 

@@ -10,6 +10,7 @@ from ..schema import FAIL
 from .plots import figure, style, to_svg
 
 PANELS = 6  # checks shown: the lowest pass rates first
+LEFT_IN, RIGHT_IN, TOP_IN, BOTTOM_IN, WSPACE_IN, HSPACE_IN = 0.8, 0.25, 1.05, 0.55, 0.95, 1.15  # margins [in]
 
 
 def _numeric(values: list) -> bool:
@@ -68,5 +69,12 @@ def campaign_figure(case, members: list[dict], summary: dict, nominal: list[dict
         fig.legend(handles, labels, loc="upper right", ncol=2, frameon=False)  # above the panels, never on data
         fig.suptitle(f"{case.id}: campaign of {summary['samples']} members (seed {summary['seed']})", x=0.02,
                      ha="left")
-        fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / (3.0 * nrows)))
+        # fixed margins [in] (a tight layout draws the figure once more): the y labels and tick labels
+        # left of each panel, the three title lines above it, the x labels below it, the suptitle and
+        # the legend on top
+        width, height = 4.0 * ncols, 3.0 * nrows
+        panel_w = (width - LEFT_IN - RIGHT_IN - WSPACE_IN * (ncols - 1)) / ncols
+        panel_h = (height - TOP_IN - BOTTOM_IN - HSPACE_IN * (nrows - 1)) / nrows
+        fig.subplots_adjust(left=LEFT_IN / width, right=1.0 - RIGHT_IN / width, top=1.0 - TOP_IN / height,
+                            bottom=BOTTOM_IN / height, wspace=WSPACE_IN / panel_w, hspace=HSPACE_IN / panel_h)
         return to_svg(fig)
