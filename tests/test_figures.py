@@ -95,3 +95,13 @@ def test_clearing_takes_out_everything_a_figure_adds(fresh_pool):
         fig.suptitle("everything")
         plots.to_svg(fig)
     assert simple() == first
+
+
+def test_log_axis_labels_are_plain_text(fresh_pool):
+    """The inversion figure's log axis is labelled 1e-NN in plain text (no mathtext to parse)."""
+    r = {"run": inversion_test("q1", S.Sine(math.radians(20.0), angular_frequency=3.0), sample_time=0.01,
+                               duration=1.0)}
+    svg = plots.inversion_figure(r, "inversion")
+    import re
+
+    assert re.search(r">1e[\u2212-]\d+<", svg) and "mathdefault" not in svg

@@ -151,6 +151,15 @@ def display_points(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -
     return t[idx], y[idx]
 
 
+def plain_log_labels(axis) -> None:
+    """Tick labels of a log axis as plain text (``1e-12``): matplotlib's default ``10^{-12}`` is
+    mathtext, whose parsing was a third of an inversion figure's draw time."""
+    from matplotlib.ticker import LogFormatter
+
+    axis.set_major_formatter(LogFormatter())
+    axis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.4)))
+
+
 def _line(ax, t, y, *args, **kwargs):
     """``ax.plot`` of ``(t, y)`` reduced by :func:`display_points`."""
     return ax.plot(*display_points(np.asarray(t), np.asarray(y, dtype=float)), *args, **kwargs)
@@ -245,7 +254,8 @@ def inversion_figure(results: dict, title: str) -> str:
 
 
 def _inversion_figure(results: dict, title: str) -> str:
-    fig, axes = panels(2, 1, panel_height=2.4, sharex=True, reuse=True)
+    # legends right of the axes: room for a run name of ~30 characters and ": achieved y^(r)"
+    fig, axes = panels(2, 1, panel_height=2.4, right=3.7, sharex=True, reuse=True)
     unit = ""
     for name, r in results.items():
         unit = r.unit("nu")
@@ -254,6 +264,7 @@ def _inversion_figure(results: dict, title: str) -> str:
         err = np.abs(r["error"])
         _line(axes[1], r.t, np.where(err > 0, err, np.nan), label=name)
     axes[1].set_yscale("log")
+    plain_log_labels(axes[1].yaxis)
     axes[0].set_title("prescribed pseudo-control and achieved output derivative (SI)", loc="left")
     axes[0].set_ylabel(f"nu, y^(r) [{unit}]")
     legend_outside(axes[0])
