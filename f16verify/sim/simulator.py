@@ -132,12 +132,14 @@ def stage_commands(scenario: Scenario, prepared: Prepared, out: np.ndarray | Non
 
 def _stage_values(sig, h: float, n: int, cache: dict | None) -> np.ndarray:
     """``sig`` at t_k, t_k + h/2 and t_k + h for k = 0..n, shape (n + 1, 3); kept in ``cache``."""
-    try:
-        key = (sig, h, n) if cache is not None else None
-        if key in cache:
-            return cache[key]
-    except TypeError:  # no cache, or a signal that cannot be a key
-        key = None
+    key = None
+    if cache is not None:
+        try:
+            key = (sig, h, n)
+            if key in cache:
+                return cache[key]
+        except TypeError:  # a signal that cannot be a dict key (unhashable field): not kept
+            key = None
     t = np.arange(n + 1) * h
     values = np.stack([sig(t + off) for off in (0.0, 0.5 * h, h)], axis=1)
     if key is not None:
