@@ -250,10 +250,10 @@ def smooth_node_errors(tables: AeroTables, raw: dict, variant: str = "sonneveldt
 @njit
 def borrowed_aero(t):
     """``t`` (:class:`AeroTables`) with borrowed arrays (:func:`~f16verify._jit.borrowed`): valid while ``t`` lives."""
-    return AeroTables(borrowed(t.tab), borrowed(t.grid), borrowed(t.smooth))
+    return AeroTables(tab=borrowed(t.tab), grid=borrowed(t.grid), smooth=borrowed(t.smooth))
 
 
 @njit
 def borrowed_engine(e):
     """``e`` (:class:`EngineTables`) with borrowed arrays: valid while ``e`` lives."""
-    return EngineTables(borrowed(e.thrust), borrowed(e.grid))
+    return EngineTables(thrust=borrowed(e.thrust), grid=borrowed(e.grid))

@@ -176,11 +176,16 @@ def flown_derivative(xs, ext_cmd, m, eta_cmd_prev, qv_ob, qv_pl, y, slog, dx):
 
 @njit
 def borrowed_model(m):
-    """``m`` with its table arrays borrowed (:func:`~f16verify._jit.borrowed`): valid while ``m`` lives."""
-    return ClosedLoop(m.slots, m.law, m.elevator, m.throttle, m.plant, borrowed_aero(m.plant_tables),
-                      m.plant_surface, m.onboard, borrowed_aero(m.onboard_tables), m.onboard_mode,
-                      borrowed_engine(m.engine), m.trim_elevator,
-                      m.trim_throttle, m.onboard_elevator, m.elevator_delay, m.plant_is_onboard)
+    """``m`` with its table arrays borrowed (:func:`~f16verify._jit.borrowed`): valid while ``m`` lives.
+
+    Every field by name, so that a reordered :class:`ClosedLoop` cannot swap two of the same type
+    (a new field missing here fails the compilation)."""
+    return ClosedLoop(slots=m.slots, law=m.law, elevator=m.elevator, throttle=m.throttle, plant=m.plant,
+                      plant_tables=borrowed_aero(m.plant_tables), plant_surface=m.plant_surface, onboard=m.onboard,
+                      onboard_tables=borrowed_aero(m.onboard_tables), onboard_mode=m.onboard_mode,
+                      engine=borrowed_engine(m.engine), trim_elevator=m.trim_elevator,
+                      trim_throttle=m.trim_throttle, onboard_elevator=m.onboard_elevator,
+                      elevator_delay=m.elevator_delay, plant_is_onboard=m.plant_is_onboard)
 
 
 @njit
