@@ -19,7 +19,6 @@ from ..fcs.controller import N_SLOTS, SLOT_LOG_DTYPE
 from . import kernel as K
 from .result import SimulationResult
 from .scenario import Scenario
-from ..plant.trim import trim
 from .simulator import prepare, result_of, stage_commands
 
 STATUS_FIELDS = 5  # RunStatus: last, code, value, time, inversion_flags
@@ -88,13 +87,7 @@ def fly_batch(scenarios: Sequence[Scenario]) -> list[SimulationResult]:
         if (sc.n_steps, sc.step, sc.slot_of) != (first.n_steps, first.step, first.slot_of):
             raise UsageError("a batch flies scenarios of one length, step and loop set")
     n, m = first.n_steps, len(scenarios)
-    trims: dict = {}  # one trim per distinct plant and condition (members often share them)
-    prepared = []
-    for sc in scenarios:
-        key = (sc.plant, sc.speed, sc.altitude, sc.gamma)
-        if sc.trim_point is None and key not in trims:
-            trims[key] = trim(sc.plant, sc.speed, sc.altitude, sc.gamma)
-        prepared.append(prepare(sc, sc.trim_point or trims[key]))
+    prepared = [prepare(sc) for sc in scenarios]  # members that share plant and condition share a trim (plant.trim)
     models = _list_of(prepared[0].model)
     for p in prepared[1:]:
         _append(models, p.model)

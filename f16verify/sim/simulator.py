@@ -48,16 +48,16 @@ def same_values(plant, onboard, onboard_mode: int) -> bool:
             and plant.variant == onboard.variant and plant.surface_mode == surface)
 
 
-def prepare(scenario: Scenario, trim_point: TrimPoint | None = None) -> Prepared:
+def prepare(scenario: Scenario) -> Prepared:
     """The :class:`~f16verify.sim.kernel.ClosedLoop` record and the trimmed initial state of ``scenario``.
 
-    Shared by :func:`fly` and the linearisation (:mod:`f16verify.sim.linearise`), so that both
-    start from the same model.  ``trim_point``: a trim of the scenario's plant at its condition
-    computed before (a batch trims each distinct plant and condition once).  Raises
-    ``TrimError`` when the condition does not trim.
+    Shared by :func:`fly`, the batch and the linearisation (:mod:`f16verify.sim.linearise`), so that
+    all start from the same model: ``scenario.trim_point``, else the trim of its plant at its
+    condition (remembered per process by :func:`~f16verify.plant.trim.trim`).  Raises ``TrimError``
+    when the condition does not trim.
     """
     plant, onboard = scenario.models()
-    tp = trim_point or scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
+    tp = scenario.trim_point or trim(plant, scenario.speed, scenario.altitude, scenario.gamma)
     mode = A.DERIVATIVE_MODES[scenario.derivative_mode]
     model = K.ClosedLoop(scenario.slots, LawOptions(INVERSION_METHODS[scenario.inversion],
                                                       scenario.nz1_thesis_denominator),
