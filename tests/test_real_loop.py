@@ -263,3 +263,31 @@ def test_elevator_command_delay_costs_its_own_length_of_delay_margin():
         Scenario(loops=("q1",), duration=1.0, elevator_delay=-0.01)
     with pytest.raises(Exception):
         Scenario(loops=("q1",), duration=1.0, elevator_delay=0.03)  # under two steps of 0.02 s
+
+
+def test_crossover_refinement_is_exact_and_economical():
+    """The Illinois refinement finds both crossovers of 2 / (s + 1)^3 to 1e-12 (|L| = 1 at
+    sqrt(2^(2/3) - 1), Im L = 0 at sqrt(3)) in a handful of response evaluations (bisection to
+    that width takes 35 from a grid bracket, 44 from the wide one), and a bracket whose end is
+    the root returns that end."""
+    from f16verify.analysis.margins import OMEGA, _refine, response_function
+
+    L = control.ss(control.tf([2.0], [1.0, 3.0, 3.0, 1.0]))
+    response = response_function(*(np.asarray(M, float) for M in (L.A, L.B, L.C, L.D)))
+    calls = []
+
+    def counted(w):
+        calls.append(np.size(w))
+        return response(w)
+
+    roots = np.array([math.sqrt(2 ** (2 / 3) - 1), math.sqrt(3.0)])
+    is_gain = np.array([True, False])
+    grid = (np.array([OMEGA[OMEGA < r].max() for r in roots]), np.array([OMEGA[OMEGA > r].min() for r in roots]))
+    for (lo, hi), most in ((grid, 10), ((roots / 3.0, roots * 2.0), 20)):
+        calls.clear()
+        assert _refine(counted, lo, hi, is_gain) == pytest.approx(roots, rel=1e-12)
+        assert len(calls) <= most
+    # Im L = w - 2: a root at the bracket's end is that end; inside, false position finds it exactly
+    def line(w):
+        return 1.0 + 1j * (np.asarray(w, float) - 2.0)
+    assert _refine(line, np.array([2.0, 1.0]), np.array([3.0, 4.0]), np.array([False, False])).tolist() == [2.0, 2.0]

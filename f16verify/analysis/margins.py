@@ -139,26 +139,52 @@ def disk_gain_phase(alpha: float) -> tuple[float, float]:
         return dgm, (math.inf if abs(c) >= 1.0 else math.degrees(math.acos(c)))
 
 
+REFINE_RTOL = 1e-13  # crossover frequencies are refined to this relative width of their bracket
+
+
 def _refine(response, lo: np.ndarray, hi: np.ndarray, is_gain: np.ndarray, iters: int = 60) -> np.ndarray:
-    """Geometric bisection of every bracket [lo_i, hi_i] at once: of |L| - 1 (``is_gain``) or of Im L.
+    """Every bracket [lo_i, hi_i] narrowed at once to a root of |L| - 1 (``is_gain``) or of Im L.
 
-    ``response(w)`` is L(j w) at an array of frequencies; one call per step serves all brackets (each
-    bracket's arithmetic is that of bisecting it alone)."""
-    def f(w):
+    The root is sought in log w by the Illinois variant of false position (superlinear; the end
+    that stays is halved in weight when it stays twice), with a geometric bisection step whenever
+    the false-position point would not lie inside the bracket.  A bracket is done when
+    its width is below :data:`REFINE_RTOL` of its frequency or the function is zero there; about
+    8 evaluations against 45 for bisection to adjacent floats.  ``response(w)`` is L(j w) at an
+    array of frequencies; one call per step serves all brackets still open.
+    """
+    def f(w, gain):
         L = response(w)
-        return np.where(is_gain, np.abs(L) - 1.0, L.imag)
+        return np.where(gain, np.abs(L) - 1.0, L.imag)
 
-    lo, hi = lo.astype(float), hi.astype(float)
-    flo = f(lo)
+    a, b = np.log(lo.astype(float)), np.log(hi.astype(float))
+    fa, fb = f(lo.astype(float), is_gain), f(hi.astype(float), is_gain)
+    root = np.sqrt(lo.astype(float) * hi.astype(float))
+    root = np.where(fa == 0.0, lo, np.where(fb == 0.0, hi, root))
+    side = np.zeros(a.size, int)  # which end moved last: -1 a, +1 b
+    open_ = (fa != 0.0) & (fb != 0.0)
     for _ in range(iters):
-        mid = np.sqrt(lo * hi)
-        fm = f(mid)
-        same = (fm > 0) == (flo > 0)
-        new_lo, new_hi = np.where(same, mid, lo), np.where(same, hi, mid)
-        if np.array_equal(new_lo, lo) and np.array_equal(new_hi, hi):
-            break  # every bracket is two adjacent floats: the steps left would repeat this one exactly
-        lo, flo, hi = new_lo, np.where(same, fm, flo), new_hi
-    return np.sqrt(lo * hi)
+        idx = np.nonzero(open_)[0]
+        if idx.size == 0:
+            break
+        ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = bi - fbi * (bi - ai) / (fbi - fai)
+        bad = ~np.isfinite(x) | (x <= ai) | (x >= bi)
+        x = np.where(bad, 0.5 * (ai + bi), x)
+        fx = f(np.exp(x), is_gain[idx])
+        left = np.sign(fx) == np.sign(fai)  # the root lies in [x, b]: x replaces a
+        # Illinois: the end kept a second time in a row has its value halved
+        keep_b = left & (side[idx] == -1)
+        keep_a = ~left & (side[idx] == 1)
+        fb[idx] = np.where(keep_b, 0.5 * fbi, np.where(left, fbi, fx))
+        fa[idx] = np.where(keep_a, 0.5 * fai, np.where(left, fx, fai))
+        a[idx] = np.where(left, x, ai)
+        b[idx] = np.where(left, bi, x)
+        side[idx] = np.where(left, -1, 1)
+        done = (fx == 0.0) | (b[idx] - a[idx] <= REFINE_RTOL)
+        root[idx] = np.where(fx == 0.0, np.exp(x), np.exp(0.5 * (a[idx] + b[idx])))
+        open_[idx[done]] = False
+    return root
 
 
 def loop_margins(L, channel: str = "u", omega: np.ndarray = OMEGA) -> Margins:
