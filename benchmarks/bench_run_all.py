@@ -7,6 +7,10 @@ before to time a warm run) and reports the wall and CPU time of the whole comman
 PDF phases (from the command's own phase lines), the cases' summed wall time by kind, the
 campaign cases and the envelope maps, and the slowest cases.  The machine's load average is
 printed with it: on a shared machine the figures vary by tens of per cent.
+
+``--reference`` first times two fixed pieces of work in a fresh process (a pure-Python loop, and
+the q1+V1 flight of ``bench_simulation.py``: 60 s at dt = 0.01 s), so that run-all times measured
+on different machines, or on one machine at different times, can be compared.
 """
 from __future__ import annotations
 
@@ -24,12 +28,45 @@ from pathlib import Path
 GOAL_S = 30.0
 
 
+_REFERENCE = """
+import math, statistics, time
+t = time.perf_counter()
+s = 0
+for i in range(3_000_000):
+    s += i * i
+loop = time.perf_counter() - t
+from f16verify.sim import signals as S
+from f16verify.sim import simulate
+D = math.radians
+q_cmd = S.pulses([(5, 7, D(15)), (7, 9, -D(15)), (20, 22, -D(15)), (22, 24, D(15))])
+kw = dict(loops=["q1", "V1"], commands={"q1": q_cmd, "V1": S.pulses([(40, 70, -10.0)])}, duration=60.0, dt=0.01)
+simulate(**kw)
+times = []
+for _ in range(7):
+    t = time.perf_counter()
+    simulate(**kw)
+    times.append(time.perf_counter() - t)
+print(f"{loop:.3f} {statistics.median(times):.4f}")
+"""
+
+
+def machine_reference() -> str:
+    """One line: this machine's speed on a pure-Python loop and on one compiled flight (fresh process)."""
+    out = subprocess.run([sys.executable, "-c", _REFERENCE], capture_output=True, text=True, check=True)
+    loop, flight = (float(v) for v in out.stdout.split())
+    return (f"machine reference: 3e6-step Python loop {loop:.2f} s; q1+V1 60 s flight at dt = 0.01 s "
+            f"{flight * 1e3:.1f} ms ({60.0 / flight:.0f} sim-s/wall-s)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", type=Path, default=None, help="report folder (default: a temporary one)")
     ap.add_argument("--no-pdf", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--reference", action="store_true", help="time the machine-speed reference first")
     args = ap.parse_args()
+    if args.reference:
+        print(machine_reference())
     out = args.out or Path(tempfile.mkdtemp(prefix="bench-run-all-")) / "report"
     cmd = [sys.executable, "-m", "f16verify.cli", "run-all", "--out", str(out), "--jobs", str(args.jobs)]
     if args.no_pdf:
