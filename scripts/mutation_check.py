@@ -96,6 +96,10 @@ MUTANTS = [
     Mutant("MAR-disk", "f16verify/analysis/margins.py",
            "alpha = 2.0 * np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)",
            "alpha = np.abs(1.0 + resp) / np.maximum(np.abs(1.0 - resp), 1e-300)", "disk margin without its factor 2"),
+    Mutant("MAR-refine-bracket", "f16verify/analysis/margins.py", "        a[idx] = np.where(left, x, ai)",
+           "        a[idx] = np.where(left, ai, x)", "the crossover bracket keeps the wrong end"),
+    Mutant("MAR-refine-illinois", "f16verify/analysis/margins.py", "        keep_b = left & (side[idx] == -1)",
+           "        keep_b = left & (side[idx] == 2)", "false position without the Illinois halving (stalls at one end)"),
     # --- plant: equations of motion and outputs (2.17)-(2.41)
     Mutant("EOM-gravity-x", "f16verify/plant/aircraft.py", "sfx = -D + thrust * ca - m * g * sg",
            "sfx = -D + thrust * ca + m * g * sg", "sign of m g sin(gamma) in the x force sum (2.17)"),
