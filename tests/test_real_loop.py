@@ -287,6 +287,15 @@ def test_crossover_refinement_is_exact_and_economical():
         calls.clear()
         assert _refine(counted, lo, hi, is_gain) == pytest.approx(roots, rel=1e-12)
         assert len(calls) <= most
+    # a stiff bracket: Im L = w^4 - 16 on [1, 10], where plain false position stalls at one end
+    # (with the halving of the kept upper end removed: 62 evaluations, and the root 70 % off)
+    calls.clear()
+
+    def quartic(w):
+        calls.append(np.size(w))
+        return 1.0 + 1j * (np.asarray(w, float) ** 4 - 16.0)
+    assert _refine(quartic, np.array([1.0]), np.array([10.0]), np.array([False]))[0] == pytest.approx(2.0, rel=1e-12)
+    assert len(calls) <= 25
     # Im L = w - 2: a root at the bracket's end is that end; inside, false position finds it exactly
     def line(w):
         return 1.0 + 1j * (np.asarray(w, float) - 2.0)
