@@ -1,10 +1,12 @@
 """Compare two results.json files check by check (run on demand, e.g. before/after a refactoring).
 
-    python scripts/compare_results.py OLD/results.json NEW/results.json [--rtol 1e-9]
+    python scripts/compare_results.py OLD/results.json NEW/results.json [--rtol 1e-9] [--atol 0]
 
 Checks are matched by (case id, requirement, check name); for each pair the verdict must be
-identical and the value equal (numbers to ``--rtol`` relative, lists element by element,
-everything else exactly).  Case verdicts and statuses are compared too.  Prints every
+identical and the value equal (numbers to ``--atol`` + ``--rtol`` times the larger magnitude,
+lists element by element, everything else exactly).  ``--atol`` is for reports of two machines,
+whose values near zero (residuals, neutral modes) differ by round-off that is large relative to
+themselves.  Case verdicts and statuses are compared too.  Prints every
 difference and a summary line; exit code 0 when nothing differs, 1 otherwise.
 """
 from __future__ import annotations
@@ -16,7 +18,7 @@ import sys
 from pathlib import Path
 
 
-def _close(a, b, rtol: float) -> bool:
+def _close(a, b, rtol: float, atol: float = 0.0) -> bool:
     if isinstance(a, bool) or isinstance(b, bool):
         return a is b or a == b
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
@@ -24,9 +26,9 @@ def _close(a, b, rtol: float) -> bool:
             return True
         if not (math.isfinite(a) and math.isfinite(b)):
             return False
-        return abs(a - b) <= rtol * max(abs(a), abs(b))
+        return abs(a - b) <= atol + rtol * max(abs(a), abs(b))
     if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_close(x, y, rtol) for x, y in zip(a, b))
+        return len(a) == len(b) and all(_close(x, y, rtol, atol) for x, y in zip(a, b))
     return a == b
 
 
@@ -41,7 +43,7 @@ def _checks(doc: dict) -> dict:
     return out
 
 
-def compare(old: dict, new: dict, rtol: float) -> list[str]:
+def compare(old: dict, new: dict, rtol: float, atol: float = 0.0) -> list[str]:
     diffs = []
     old_cases = {c["id"]: c for c in old["cases"]}
     new_cases = {c["id"]: c for c in new["cases"]}
@@ -60,7 +62,7 @@ def compare(old: dict, new: dict, rtol: float) -> list[str]:
             continue
         if a[key]["verdict"] != b[key]["verdict"]:
             diffs.append(f"check {label}: verdict {a[key]['verdict']} -> {b[key]['verdict']}")
-        if not _close(a[key]["value"], b[key]["value"], rtol):
+        if not _close(a[key]["value"], b[key]["value"], rtol, atol):
             diffs.append(f"check {label}: value {a[key]['value']!r} -> {b[key]['value']!r}")
         for field in ("comparator", "threshold", "unit"):
             if a[key].get(field) != b[key].get(field):
@@ -72,10 +74,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("old", type=Path)
     ap.add_argument("new", type=Path)
-    ap.add_argument("--rtol", type=float, default=1e-9)
+    ap.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance of values")
+    ap.add_argument("--atol", type=float, default=0.0, help="absolute tolerance of values (in each check's unit)")
     args = ap.parse_args()
     old, new = (json.loads(p.read_text(encoding="utf-8")) for p in (args.old, args.new))
-    diffs = compare(old, new, args.rtol)
+    diffs = compare(old, new, args.rtol, args.atol)
     for line in diffs:
         print(line)
     n = len(_checks(new))
