@@ -1,7 +1,8 @@
 """Stability margins of a SISO loop transfer function L (negative-feedback convention, 1 + L = 0).
 
 * classical gain and phase margins at every phase / gain crossover, found on a dense
-  logarithmic frequency grid and refined by bisection on the exact frequency response;
+  logarithmic frequency grid and refined by false position (Illinois) on the exact frequency
+  response;
 * the time-delay margin min(PM_i / w_i) over the gain crossovers (the pure delay that brings
   the phase margin at that crossover to zero);
 * the balanced disk margin (skew 0) with its disk-based gain and phase margins: for a SISO
