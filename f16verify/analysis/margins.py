@@ -157,10 +157,10 @@ def _refine(response, lo: np.ndarray, hi: np.ndarray, is_gain: np.ndarray, iters
         L = response(w)
         return np.where(gain, np.abs(L) - 1.0, L.imag)
 
-    a, b = np.log(lo.astype(float)), np.log(hi.astype(float))
-    fa, fb = f(lo.astype(float), is_gain), f(hi.astype(float), is_gain)
-    root = np.sqrt(lo.astype(float) * hi.astype(float))
-    root = np.where(fa == 0.0, lo, np.where(fb == 0.0, hi, root))
+    lo, hi = lo.astype(float), hi.astype(float)
+    a, b = np.log(lo), np.log(hi)
+    fa, fb = f(lo, is_gain), f(hi, is_gain)
+    root = np.where(fa == 0.0, lo, np.where(fb == 0.0, hi, np.sqrt(lo * hi)))
     side = np.zeros(a.size, int)  # which end moved last: -1 a, +1 b
     open_ = (fa != 0.0) & (fb != 0.0)
     for _ in range(iters):
