@@ -8,8 +8,8 @@ PDF phases (from the command's own phase lines), the cases' summed wall time by 
 campaign cases and the envelope maps, and the slowest cases.  The machine's load average is
 printed with it: on a shared machine the figures vary by tens of per cent.
 
-``--reference`` first times two fixed pieces of work in a fresh process (a pure-Python loop, and
-the q1+V1 flight of ``bench_simulation.py``: 60 s at dt = 0.01 s), so that run-all times measured
+``--reference`` first times two fixed pieces of work (a pure-Python loop, and the q1+V1 flight of
+``bench_simulation.py`` in a fresh process: 60 s at dt = 0.01 s), so that run-all times measured
 on different machines, or on one machine at different times, can be compared.
 """
 from __future__ import annotations
@@ -28,33 +28,22 @@ from pathlib import Path
 GOAL_S = 30.0
 
 
-_REFERENCE = """
-import math, statistics, time
-t = time.perf_counter()
-s = 0
-for i in range(3_000_000):
-    s += i * i
-loop = time.perf_counter() - t
-from f16verify.sim import signals as S
-from f16verify.sim import simulate
-D = math.radians
-q_cmd = S.pulses([(5, 7, D(15)), (7, 9, -D(15)), (20, 22, -D(15)), (22, 24, D(15))])
-kw = dict(loops=["q1", "V1"], commands={"q1": q_cmd, "V1": S.pulses([(40, 70, -10.0)])}, duration=60.0, dt=0.01)
-simulate(**kw)
-times = []
-for _ in range(7):
-    t = time.perf_counter()
-    simulate(**kw)
-    times.append(time.perf_counter() - t)
-print(f"{loop:.3f} {statistics.median(times):.4f}")
-"""
+REFERENCE_FLIGHT = "q1+V1 60 s dt=0.01"  # the case of bench_simulation.py the reference quotes
 
 
 def machine_reference() -> str:
-    """One line: this machine's speed on a pure-Python loop and on one compiled flight (fresh process)."""
-    out = subprocess.run([sys.executable, "-c", _REFERENCE], capture_output=True, text=True, check=True)
-    loop, flight = (float(v) for v in out.stdout.split())
-    return (f"machine reference: 3e6-step Python loop {loop:.2f} s; q1+V1 60 s flight at dt = 0.01 s "
+    """One line: this machine's speed on a pure-Python loop, and on bench_simulation.py's q1+V1 flight
+    (run in a fresh process, median of 7)."""
+    t = time.perf_counter()
+    s = 0
+    for i in range(3_000_000):
+        s += i * i
+    loop = time.perf_counter() - t
+    bench = Path(__file__).with_name("bench_simulation.py")
+    out = subprocess.run([sys.executable, str(bench), "--repeat", "7"], capture_output=True, text=True, check=True)
+    line = next(ln for ln in out.stdout.splitlines() if ln.startswith(REFERENCE_FLIGHT))
+    flight = float(re.search(r"median\s+([\d.]+) ms", line).group(1)) / 1e3
+    return (f"machine reference: 3e6-step Python loop {loop:.2f} s; {REFERENCE_FLIGHT} flight "
             f"{flight * 1e3:.1f} ms ({60.0 / flight:.0f} sim-s/wall-s)")
 
 
