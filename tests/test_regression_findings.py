@@ -23,9 +23,8 @@ import pytest
 
 from f16verify.sim import fly_run
 from f16verify.verify.cases import case_dir, load_case
-from f16verify.verify.checks import judge
-from f16verify.verify.metrics import RunContext, compute
-from f16verify.verify.units import UNITS
+from f16verify.verify.metrics import RunContext
+from f16verify.verify.runner import evaluate_check
 
 PINNED = json.loads((Path(__file__).parent / "data" / "pinned_findings.json").read_text())["cases"]
 
@@ -48,15 +47,11 @@ def _tolerance(want):
     return (tol["rtol"], tol["atol"]) if tol else (RTOL, ATOL)
 
 
-def _check_values(case, runs):
-    """The value of every check of ``case`` (in the check's unit), with ``runs`` flown."""
+def _checks(case, runs):
+    """Every check of ``case`` evaluated as run-all evaluates it (value in the check's unit, verdict),
+    with ``runs`` flown."""
     ctx = RunContext(runs)
-    out = []
-    for spec in case.checks:
-        raw = compute(ctx, spec.metric, spec.run, spec.params)
-        f = UNITS[spec.unit]
-        out.append([v / f for v in raw] if isinstance(raw, list) else (raw if isinstance(raw, bool) else raw / f))
-    return out
+    return [evaluate_check(spec, ctx) for spec in case.checks]
 
 
 @pytest.mark.parametrize("case_id", sorted(PINNED))
@@ -64,13 +59,11 @@ def test_documented_figures(case_id):
     case = load_case(case_dir() / f"{case_id}.toml")
     pinned = {(p["requirement"], p["name"]): p for p in PINNED[case_id]}
     assert len(pinned) == len(case.checks)
-    values = _check_values(case, {run.name: fly_run(run.scenario) for run in case.runs})
-    for spec, value in zip(case.checks, values):
+    checks = _checks(case, {run.name: fly_run(run.scenario) for run in case.runs})
+    for spec, check in zip(case.checks, checks):
         want = pinned[(spec.requirement, spec.name)]
-        assert _close(value, want["value"], *_tolerance(want)), (spec.name, value, want["value"])
-        verdict = judge(spec.requirement, spec.name, value, spec.comparator, spec.threshold,
-                        expected_deviation=spec.expected_deviation).verdict
-        assert verdict == want["verdict"], spec.name
+        assert _close(check.value, want["value"], *_tolerance(want)), (spec.name, check.value, want["value"])
+        assert check.verdict == want["verdict"], spec.name
 
 
 LOOSENED = sorted({cid for cid, entries in PINNED.items() for p in entries if "tolerance" in p})
@@ -88,14 +81,14 @@ def test_round_off_tolerances(case_id):
     case = load_case(case_dir() / f"{case_id}.toml")
     pinned = {(p["requirement"], p["name"]): p for p in PINNED[case_id]}
     loose = [i for i, spec in enumerate(case.checks) if "tolerance" in pinned[(spec.requirement, spec.name)]]
-    base = _check_values(case, {run.name: fly_run(run.scenario) for run in case.runs})
+    base = [c.value for c in _checks(case, {run.name: fly_run(run.scenario) for run in case.runs})]
     moved = {i: 0.0 for i in loose}
     for field in ("speed", "altitude"):
         for direction in (math.inf, -math.inf):
             runs = {run.name: fly_run(dataclasses.replace(
                 run.scenario, **{field: float(np.nextafter(getattr(run.scenario, field), direction))}))
                 for run in case.runs}
-            values = _check_values(case, runs)
+            values = [c.value for c in _checks(case, runs)]
             for i in loose:
                 spec = case.checks[i]
                 want = pinned[(spec.requirement, spec.name)]
