@@ -140,6 +140,44 @@ def test_compact_svg_is_idempotent_and_keeps_the_geometry():
     assert inline_figures(page) == {"C-1/run-a": out, "C-2/b&c": clean_svg(svg, "g")}
 
 
+def _drawn(svg: str) -> list:
+    """What a renderer sees of ``svg``: every element other than a group, in document order, with
+    its attributes and those of the groups around it (an identity rotation counts as none)."""
+    import xml.etree.ElementTree as ET
+
+    def attrs(el):
+        return {k: v for k, v in el.attrib.items() if not (k == "transform" and re.fullmatch(r"rotate\(-?0 [^)]*\)", v))}
+
+    out = []
+
+    def walk(el, groups):
+        if el.tag.endswith("}g"):
+            groups = groups + ((tuple(sorted(attrs(el).items())),) if attrs(el) else ())
+        else:
+            out.append((el.tag, tuple(sorted(attrs(el).items())), (el.text or "").strip(), groups))
+        for child in el:
+            walk(child, groups)
+    walk(ET.fromstring(svg), ())
+    return out
+
+
+def test_flattened_groups_draw_the_same_picture(run, monkeypatch):
+    """clean_svg's flatten_groups drops what no renderer sees (bare <g>, rotate(0 x y)) and nothing else."""
+    from f16verify.report import svg as svgmod
+
+    raw = plots.simulation_figure(run, "title")
+    flat = clean_svg(raw, "p")
+    with monkeypatch.context() as m:
+        m.setattr(svgmod, "flatten_groups", lambda text: text)
+        unflattened = clean_svg(raw, "p")
+    assert flat.count("<g") < unflattened.count("<g") / 4 and "rotate(-0 " in unflattened
+    assert "rotate(-0 " not in flat and "rotate(-90 " in flat  # the y labels keep theirs
+    assert _drawn(flat) == _drawn(unflattened) and svgmod.flatten_groups(flat) == flat
+    nested = '<svg><g><g clip-path="url(#a)"><g><path d="M 0 0"/></g><g style="x"/></g><text x="1">a</text></g></svg>'
+    assert svgmod.flatten_groups(nested) == ('<svg><g clip-path="url(#a)"><path d="M 0 0"/><g style="x"/></g>'
+                                             '<text x="1">a</text></svg>')
+
+
 def test_rerender_reads_the_figures_back_from_the_page(tmp_path):
     out = tmp_path / "r"
     r = runner.invoke(app, ["run", "T-ACT-1", "--out", str(out)], env={"CI": "1"})
