@@ -142,15 +142,19 @@ def test_compact_svg_is_idempotent_and_keeps_the_geometry():
 
 def _drawn(svg: str) -> list:
     """What a renderer sees of ``svg``: every element other than a group, in document order, with
-    its attributes and those of the groups around it (an identity rotation counts as none)."""
+    its attributes and those of the groups around it (an identity rotation and a group's id, which
+    nothing in matplotlib's figures refers to, count as none)."""
     import xml.etree.ElementTree as ET
 
     def attrs(el):
-        return {k: v for k, v in el.attrib.items() if not (k == "transform" and re.fullmatch(r"rotate\(-?0 [^)]*\)", v))}
+        return {k: v for k, v in el.attrib.items() if not (k == "transform" and re.fullmatch(r"rotate\(-?0 [^)]*\)", v))
+                and not (k == "id" and el.tag.endswith("}g"))}
 
     out = []
 
     def walk(el, groups):
+        if el.tag.endswith("}metadata"):  # not drawn (and dropped from the report's figures)
+            return
         if el.tag.endswith("}g"):
             groups = groups + ((tuple(sorted(attrs(el).items())),) if attrs(el) else ())
         else:
@@ -176,6 +180,19 @@ def test_flattened_groups_draw_the_same_picture(run, monkeypatch):
     nested = '<svg><g><g clip-path="url(#a)"><g><path d="M 0 0"/></g><g style="x"/></g><text x="1">a</text></g></svg>'
     assert svgmod.flatten_groups(nested) == ('<svg><g clip-path="url(#a)"><path d="M 0 0"/><g style="x"/></g>'
                                              '<text x="1">a</text></svg>')
+
+
+def test_pdf_images_are_the_figures_without_unused_ids_and_groups(run):
+    """The PDF's data-URI figures (image_svg): matplotlib's SVG with nothing a renderer sees removed."""
+    from f16verify.report.svg import image_svg
+
+    raw = plots.simulation_figure(run, "title")
+    image = image_svg(raw)
+    assert image.startswith("<svg") and "<g>" not in image and "rotate(-0 " not in image
+    assert image.count("<g") < raw.count("<g") / 4 and len(image) < len(raw)
+    ids = set(re.findall(r'\bid="([^"]+)"', image))
+    assert ids == set(re.findall(r'(?:url\(#|href="#)([^")]+)', image))  # only the referenced ids stay
+    assert _drawn(image) == _drawn(raw[raw.index("<svg"):]) and image_svg(image) == image
 
 
 def test_rerender_reads_the_figures_back_from_the_page(tmp_path):

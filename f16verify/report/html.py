@@ -22,7 +22,7 @@ from markupsafe import Markup, escape
 from .. import registers
 from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, validate
 from . import fmt
-from .svg import FigureError, clean_svg, figure_key, load_svg, mark
+from .svg import FigureError, clean_svg, figure_key, image_svg, load_svg, mark
 
 TEMPLATE = "report.html.j2"
 STYLESHEET = "report.css"
@@ -102,7 +102,7 @@ def _figure_sources(case: Mapping[str, Any], svgs: Mapping[str, str]) -> list[di
     for k, f in enumerate(case.get("figures", []), start=1):
         key = figure_key(case["id"], f["name"]) if "name" in f else None
         if key is not None and key in svgs:
-            src = "data:image/svg+xml;base64," + base64.b64encode(svgs[key].encode("utf-8")).decode("ascii")
+            src = "data:image/svg+xml;base64," + base64.b64encode(image_svg(svgs[key]).encode("utf-8")).decode("ascii")
         else:
             src = "" if f["file"] == PAGE else f["file"]
         figs.append({"file": "" if f["file"] == PAGE else f["file"], "src": src, "caption": f.get("caption", ""),

@@ -111,6 +111,22 @@ def flatten_groups(text: str) -> str:
     return "".join(out)
 
 
+def _without_unused_ids(text: str) -> str:
+    """``text`` without the ids nothing refers to (matplotlib names every group) and then its bare groups."""
+    referenced = set(_REFERENCE.findall(text))
+    return flatten_groups(_ID.sub(lambda m: m.group(0) if m.group(1) in referenced else "", text))
+
+
+def image_svg(text: str) -> str:
+    """A figure's SVG as a standalone image (the PDF's data URIs): :func:`clean_svg` without the
+    geometry compaction and the id prefixes.  What WeasyPrint draws is the same picture; the
+    compaction would cost the PDF's process more (about 16 ms a figure) than it saves in drawing,
+    while the dropped ids and groups save about 20 ms (measured in instructions, cachegrind)."""
+    for pattern in _DROP:
+        text = pattern.sub("", text)
+    return _without_unused_ids(text.strip())
+
+
 def clean_svg(text: str, prefix: str) -> str:
     """The ``<svg>`` element of ``text`` with ids prefixed by ``prefix`` (see module doc)."""
     for pattern in _DROP:
@@ -122,9 +138,7 @@ def clean_svg(text: str, prefix: str) -> str:
         raise FigureError("the SVG references external resources")
     # ids are renumbered in order of definition: unique per figure, and independent of the
     # random salt matplotlib hashes into its clip-path ids
-    referenced = set(_REFERENCE.findall(text))
-    text = _ID.sub(lambda m: m.group(0) if m.group(1) in referenced else "", text)  # matplotlib names every group
-    text = flatten_groups(text)
+    text = _without_unused_ids(text)
     ids: dict[str, str] = {}
     for i in _ID.findall(text):
         ids.setdefault(i, f"{prefix}-{len(ids) + 1}")
