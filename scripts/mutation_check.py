@@ -100,6 +100,12 @@ MUTANTS = [
            "        a[idx] = np.where(left, ai, x)", "the crossover bracket keeps the wrong end"),
     Mutant("MAR-refine-illinois", "f16verify/analysis/margins.py", "        keep_b = left & (side[idx] == -1)",
            "        keep_b = left & (side[idx] == 2)", "false position without the Illinois halving (stalls at one end)"),
+    Mutant("FRQ-pivot", "f16verify/sim/freqresp.py", "                if size > largest:",
+           "                if False:", "the frequency response's elimination without row interchanges"),
+    Mutant("FRQ-rhs", "f16verify/sim/freqresp.py", "                    x[i] -= factor * x[col]",
+           "                    x[i] -= 0.0 * x[col]", "the elimination forgets the right-hand side"),
+    Mutant("FRQ-jw", "f16verify/sim/freqresp.py", "        jw = 1j * omega[k]",
+           "        jw = -1j * omega[k]", "L(-j w) instead of L(j w): the phase of every response mirrored"),
     # --- plant: equations of motion and outputs (2.17)-(2.41)
     Mutant("EOM-gravity-x", "f16verify/plant/aircraft.py", "sfx = -D + thrust * ca - m * g * sg",
            "sfx = -D + thrust * ca + m * g * sg", "sign of m g sin(gamma) in the x force sum (2.17)"),

@@ -73,16 +73,15 @@ class Margins:
 
 
 def frequency_response(A, B, C, D, omega: np.ndarray) -> np.ndarray:
-    """L(j w) of a SISO state-space model at each frequency (batched solves)."""
+    """L(j w) of a SISO state-space model at each frequency [rad/s] (a dense solve per frequency,
+    compiled: :func:`~f16verify.sim.freqresp.siso_response`)."""
+    from ..sim.freqresp import siso_response
+
     A, B, C = np.asarray(A, float), np.asarray(B, float), np.asarray(C, float)
     d = float(np.asarray(D, float).ravel()[0]) if np.size(D) else 0.0
-    n = A.shape[0]
-    if n == 0:
+    if A.shape[0] == 0:
         return np.full(np.shape(omega), d, complex)
-    w = np.atleast_1d(np.asarray(omega, float))
-    M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
-    x = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (w.size, n, 1)))
-    return (C[None] @ x)[:, 0, 0] + d
+    return siso_response(A, B[:, 0], C[0], d, omega)
 
 
 MODAL_CHECK = 1e-9  # largest relative difference of the modal response from the solved one (else: solve)
