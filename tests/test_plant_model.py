@@ -135,6 +135,22 @@ def test_trim_climb_and_errors(aircraft):
         trim(aircraft, 150.0, 5000.0, math.radians(40.0))
 
 
+def test_a_condition_without_trim_is_iterated_once(aircraft, monkeypatch):
+    """Remembered like a trim: its TrimError (message and all) is raised again without iterating."""
+    import importlib
+
+    trim_module = importlib.import_module("f16verify.plant.trim")
+    calls = []
+    residual = trim_module._residual
+    monkeypatch.setattr(trim_module, "_residual", lambda *a: calls.append(1) or residual(*a))
+    messages = []
+    for _ in range(2):
+        with pytest.raises(TrimError, match="throttle at its limit") as info:
+            trim(aircraft, 101.0, 12000.0)  # too slow to trim this high at full throttle
+        messages.append((str(info.value), len(calls)))
+    assert messages[0][0] == messages[1][0] and messages[0][1] > 100 and messages[1][1] == messages[0][1]
+
+
 def test_linearisation_and_modes(aircraft, trim150):
     sys = linearise(aircraft, trim150)
     assert sys.nstates == 6 and sys.ninputs == 2

@@ -124,11 +124,29 @@ def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
     return _solved_trim(aircraft, float(speed), float(altitude), float(gamma), tol, max_iter)
 
 
-@lru_cache(maxsize=4096)
 def _solved_trim(aircraft: F16, speed: float, altitude: float, gamma: float, tol: float, max_iter: int) -> TrimPoint:
     """The Newton iteration of :func:`trim`, remembered per process: a trim is a pure function of the
     (frozen, hashable) aircraft and the condition, and a run-all worker trims the same conditions
-    for many cases (every envelope map the same grid).  A failure raises again every time."""
+    for many cases (every envelope map the same grid).  A condition without a trim is remembered
+    too (its :class:`TrimError` raised anew each time): its iteration runs to ``max_iter`` with
+    halved steps, about 38 ms, and the eleven envelope maps spent 2.0 of their 12.5 CPU-s on the
+    53 of their points that do not trim (measured in one process)."""
+    outcome = _trim_outcome(aircraft, speed, altitude, gamma, tol, max_iter)
+    if isinstance(outcome, TrimError):
+        raise TrimError(*outcome.args)
+    return outcome
+
+
+@lru_cache(maxsize=4096)
+def _trim_outcome(aircraft: F16, speed: float, altitude: float, gamma: float, tol: float,
+                  max_iter: int) -> TrimPoint | TrimError:
+    try:
+        return _newton_trim(aircraft, speed, altitude, gamma, tol, max_iter)
+    except TrimError as exc:
+        return TrimError(*exc.args)  # the message only: no traceback (and its frames) kept alive
+
+
+def _newton_trim(aircraft: F16, speed: float, altitude: float, gamma: float, tol: float, max_iter: int) -> TrimPoint:
     z = np.array([math.radians(5.0), math.radians(-2.0), 0.3])  # A-08 initial guess
     scale = np.array([1.0, 1.0, 1.0 / 1.0])
     lo = np.array([math.radians(E.ALPHA_DEG[0]), math.radians(E.ELEVATOR_DEG[0]), 0.0])
