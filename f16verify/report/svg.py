@@ -4,8 +4,8 @@ A figure file (usually written by matplotlib) is reduced to its ``<svg>`` elemen
 prolog, doctype, comments, ``<metadata>`` (matplotlib puts a creation date there) and any
 ``<script>`` are dropped, and every ``id`` is replaced by ``<prefix>-<n>`` so that several
 figures can share one page without their clip-path ids colliding; ids nothing refers to, groups
-without attributes and identity rotations are dropped (:func:`flatten_groups`). Figures that reference anything outside
-themselves (``href``/``src`` other than ``#fragment`` or ``data:``) are refused, so the
+without attributes and identity rotations are dropped (:func:`flatten_groups`).  Figures that
+reference anything outside themselves (``href``/``src`` other than ``#fragment`` or ``data:``) are refused, so the
 report stays self-contained.
 
 The report page is the one stored copy of the figures of a run: each inline figure's root
@@ -93,7 +93,7 @@ def flatten_groups(text: str) -> str:
     """``text`` without its bare ``<g>`` elements (no attribute: they group nothing a renderer sees),
     their children kept in place, and without the identity ``rotate(0 x y)`` transforms matplotlib
     puts on unrotated text.  The picture is the same; a renderer has fewer nodes to visit (WeasyPrint
-    drew the PDF's figures about a fifth faster).  Idempotent."""
+    drawing 15 key figures: 7 % fewer instructions, cachegrind).  Idempotent."""
     text = _IDENTITY_ROTATION.sub("", text)
     out, bare, last = [], [], 0  # bare: per open <g>, whether it is attribute-free
     for m in _GROUP_TAG.finditer(text):
@@ -117,21 +117,24 @@ def _without_unused_ids(text: str) -> str:
     return flatten_groups(_ID.sub(lambda m: m.group(0) if m.group(1) in referenced else "", text))
 
 
-def image_svg(text: str) -> str:
-    """A figure's SVG as a standalone image (the PDF's data URIs): :func:`clean_svg` without the
-    geometry compaction and the id prefixes.  What WeasyPrint draws is the same picture; the
-    compaction would cost the PDF's process more (about 16 ms a figure) than it saves in drawing,
-    while the dropped ids and groups save about 20 ms (measured in instructions, cachegrind)."""
+def _without_prolog(text: str) -> str:
     for pattern in _DROP:
         text = pattern.sub("", text)
-    return _without_unused_ids(text.strip())
+    return text.strip()
+
+
+def image_svg(text: str) -> str:
+    """A figure's SVG as a standalone image (the PDF's data URIs): :func:`clean_svg` without the
+    geometry compaction and the id prefixes.  WeasyPrint draws the same picture.  The compaction
+    costs the PDF's process about what it saves in drawing; the dropped ids and groups do not
+    (cachegrind, 15 key figures in one document: 17.34 G instructions for matplotlib's SVG,
+    17.15 G cleaned by :func:`clean_svg`, 16.17 G by this)."""
+    return _without_unused_ids(_without_prolog(text))
 
 
 def clean_svg(text: str, prefix: str) -> str:
     """The ``<svg>`` element of ``text`` with ids prefixed by ``prefix`` (see module doc)."""
-    for pattern in _DROP:
-        text = pattern.sub("", text)
-    text = compact(text.strip())
+    text = compact(_without_prolog(text))
     if not text.startswith("<svg"):
         raise FigureError("not an SVG document (no <svg> root element)")
     if _EXTERNAL.search(text):
