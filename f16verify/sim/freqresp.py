@@ -6,7 +6,8 @@ largest |Re| + |Im|, as LAPACK's ``izamax`` chooses it), written out so that one
 serves every frequency.  numpy's batched solve of the same systems pays its dispatch per call
 and per matrix; this kernel is 2.5 times faster for 1000 frequencies of a 16-state real loop and
 four times faster for the few frequencies of a crossover refinement (analysis/margins.py).
-The two agree to 4e-13 relative; against a 40-digit solve both are within 1e-13.
+The two agree to 4e-13 relative; against a 40-digit solve (10 loops, 8 frequencies each)
+this one is within 1.2e-13, numpy's within 0.8e-13.
 
 Orthogonal reductions (Hessenberg or Schur form first, then an O(n^2) solve per frequency) are
 faster still but lose accuracy on the real loops, whose state mixes speeds, angles and
