@@ -125,7 +125,7 @@ def trim(aircraft: F16, speed: float, altitude: float, gamma: float = 0.0, *,
 
 
 def _solved_trim(aircraft: F16, speed: float, altitude: float, gamma: float, tol: float, max_iter: int) -> TrimPoint:
-    """The Newton iteration of :func:`trim`, remembered per process: a trim is a pure function of the
+    """The trim of :func:`trim` (:func:`_newton_trim`), remembered per process: a trim is a pure function of the
     (frozen, hashable) aircraft and the condition, and a run-all worker trims the same conditions
     for many cases (every envelope map the same grid).  A condition without a trim is remembered
     too (its :class:`TrimError` raised anew each time): its iteration runs to ``max_iter`` with
@@ -147,6 +147,7 @@ def _trim_outcome(aircraft: F16, speed: float, altitude: float, gamma: float, to
 
 
 def _newton_trim(aircraft: F16, speed: float, altitude: float, gamma: float, tol: float, max_iter: int) -> TrimPoint:
+    """Damped Newton iteration on (alpha, elevator, throttle) for V' = alpha' = q' = 0, kept inside the envelope."""
     z = np.array([math.radians(5.0), math.radians(-2.0), 0.3])  # A-08 initial guess
     scale = np.array([1.0, 1.0, 1.0 / 1.0])
     lo = np.array([math.radians(E.ALPHA_DEG[0]), math.radians(E.ELEVATOR_DEG[0]), 0.0])

@@ -93,24 +93,24 @@ def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str,
     return figs
 
 
-def _figure_sources(case: Mapping[str, Any], svgs: Mapping[str, str], sources: int = 1) -> list[dict[str, Any]]:
-    """The case's figures as image sources (``src``) for the printed document, which shows the first
-    (key) figure only: for the first ``sources`` figures a data URI of the SVG text in ``svgs``
-    (:func:`.svg.image_svg`), or the figure file an older document names (relative to the report
-    folder); the others are listed with their captions and no source."""
+def _figure_sources(case: Mapping[str, Any], svgs: Mapping[str, str]) -> list[dict[str, Any]]:
+    """The case's figures for the printed document, which shows the first one only (the key
+    figure: report-pdf.html.j2 takes ``figures[0]``): that one with an image source (``src``), a
+    data URI of the SVG text in ``svgs`` (:func:`.svg.image_svg`) or the figure file an older
+    document names (relative to the report folder); the others with their captions only."""
     import base64
 
     figs = []
     for k, f in enumerate(case.get("figures", []), start=1):
         key = figure_key(case["id"], f["name"]) if "name" in f else None
         src = ""
-        if k <= sources:
+        if k == 1:
             if key is not None and key in svgs:
                 src = "data:image/svg+xml;base64," + base64.b64encode(image_svg(svgs[key]).encode("utf-8")).decode()
             else:
                 src = "" if f["file"] == PAGE else f["file"]
         figs.append({"file": "" if f["file"] == PAGE else f["file"], "src": src, "caption": f.get("caption", ""),
-                     "number": k, "svg": None, "error": "" if src or k > sources else "figure not available"})
+                     "number": k, "svg": None, "error": "" if src or k > 1 else "figure not available"})
     return figs
 
 

@@ -5,8 +5,8 @@ prolog, doctype, comments, ``<metadata>`` (matplotlib puts a creation date there
 ``<script>`` are dropped, and every ``id`` is replaced by ``<prefix>-<n>`` so that several
 figures can share one page without their clip-path ids colliding; ids nothing refers to, groups
 without attributes and identity rotations are dropped (:func:`flatten_groups`).  Figures that
-reference anything outside themselves (``href``/``src`` other than ``#fragment`` or ``data:``) are refused, so the
-report stays self-contained.
+reference anything outside themselves (``href``/``src`` other than ``#fragment`` or ``data:``)
+are refused, so the report stays self-contained.
 
 The report page is the one stored copy of the figures of a run: each inline figure's root
 element carries ``data-figure="<case id>/<figure name>"`` (:func:`mark`), by which
