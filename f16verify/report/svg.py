@@ -38,6 +38,12 @@ _GROUP_TAG = re.compile(r"<g>|<g\s[^>]*>|</g>")
 _IDENTITY_ROTATION = re.compile(r'\stransform="rotate\(-?0 [^")]*\)"')  # matplotlib's on every unrotated text
 _MARKED = re.compile(r'<svg data-figure="([^"]*)"(.*?</svg>)', re.S)
 _EXTERNAL = re.compile(r'\b(?:href|src)\s*=\s*["\'](?!#|data:)', re.I)
+_STYLED = re.compile(r'<[A-Za-z][\w:.-]*(?:\s+[\w:.-]+="[^"]*")*\s*/?>')  # a start tag with its attributes
+_ATTRIBUTE = re.compile(r'\s+([\w:.-]+)="([^"]*)"')
+_DECLARATION = re.compile(r"\s*([a-z][a-z-]*)\s*:\s*([^;:!]*?)\s*")  # name: value (no !important)
+_STYLE_SHEET = re.compile(r"<style\b[^>]*>(.*?)</style>", re.S)
+#: declarations a style attribute keeps: the ``font`` shorthand (not an SVG presentation attribute)
+_KEPT_IN_STYLE = frozenset({"font"})
 
 
 class FigureError(ValueError):
@@ -123,13 +129,54 @@ def _without_prolog(text: str) -> str:
     return text.strip()
 
 
+def presentation_attributes(text: str) -> str:
+    """``text`` with the declarations of its ``style`` attributes as presentation attributes
+    (``style="fill: none; stroke: #000"`` -> ``fill="none" stroke="#000"``), so that a renderer
+    parses no CSS per element.  The picture is the same: a declaration stays in ``style`` where an
+    attribute would rank differently -- a property a ``<style>`` sheet sets (a sheet's rule beats
+    a presentation attribute, a ``style`` attribute beats the rule) -- and so does the ``font``
+    shorthand; an attribute of the same name is replaced (``style`` beats it); a style attribute
+    that is not plain ``name: value`` declarations is left as it is.  Idempotent.
+
+    WeasyPrint parses every element's ``style`` with tinycss2: 10 % of the instructions of drawing
+    run-all's 33 key figures (cachegrind: 28.98 G -> 25.95 G for their document)."""
+    sheet = " ".join(_STYLE_SHEET.findall(text))
+    ruled = _KEPT_IN_STYLE | {m.group(1) for m in re.finditer(r"([a-z][a-z-]*)\s*:", sheet)}
+
+    def tag(m: re.Match) -> str:
+        start = m.group(0)
+        if ' style="' not in start:
+            return start
+        attrs = _ATTRIBUTE.findall(start)
+        style = dict(attrs)["style"]
+        declarations = [d for d in style.split(";") if d.strip()]
+        parsed = [_DECLARATION.fullmatch(d) for d in declarations]
+        if not all(parsed):
+            return start
+        kept = [f"{d.group(1)}: {d.group(2)}" for d in parsed if d.group(1) in ruled]
+        moved = {d.group(1): d.group(2) for d in parsed if d.group(1) not in ruled}
+        name = start[1:re.search(r"[\s/>]", start).start()]
+        out = [f"<{name}"]
+        for key, value in attrs:
+            if key == "style":
+                if kept:
+                    out.append(f' style="{"; ".join(kept)}"')
+            elif key not in moved:
+                out.append(f' {key}="{value}"')
+        out += [f' {key}="{value}"' for key, value in moved.items()]
+        out.append("/>" if start.endswith("/>") else ">")
+        return "".join(out)
+    return _STYLED.sub(tag, text)
+
+
 def image_svg(text: str) -> str:
     """A figure's SVG as a standalone image (the PDF's data URIs): :func:`clean_svg` without the
-    geometry compaction and the id prefixes.  WeasyPrint draws the same picture.  The compaction
-    costs the PDF's process about what it saves in drawing; the dropped ids and groups do not
+    geometry compaction and the id prefixes, its styles as presentation attributes
+    (:func:`presentation_attributes`).  WeasyPrint draws the same picture.  The compaction costs
+    the PDF's process about what it saves in drawing; the dropped ids and groups do not
     (cachegrind, 15 key figures in one document: 17.34 G instructions for matplotlib's SVG,
-    17.15 G cleaned by :func:`clean_svg`, 16.17 G by this)."""
-    return _without_unused_ids(_without_prolog(text))
+    17.15 G cleaned by :func:`clean_svg`, 16.17 G by dropping ids and groups only)."""
+    return presentation_attributes(_without_unused_ids(_without_prolog(text)))
 
 
 def clean_svg(text: str, prefix: str) -> str:
