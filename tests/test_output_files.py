@@ -140,15 +140,26 @@ def test_compact_svg_is_idempotent_and_keeps_the_geometry():
     assert inline_figures(page) == {"C-1/run-a": out, "C-2/b&c": clean_svg(svg, "g")}
 
 
-def _drawn(svg: str) -> list:
+def _drawn(svg: str, styles: bool = False) -> list:
     """What a renderer sees of ``svg``: every element other than a group, in document order, with
     its attributes and those of the groups around it (an identity rotation and a group's id, which
-    nothing in matplotlib's figures refers to, count as none)."""
+    nothing in matplotlib's figures refers to, count as none).  ``styles``: a style attribute's
+    declarations count as the attributes they set (beating an attribute of the same name), except
+    those of a property the ``<style>`` sheet sets and the ``font`` shorthand, which rank differently."""
     import xml.etree.ElementTree as ET
 
+    sheet = set(re.findall(r"([a-z-]+)\s*:", " ".join(re.findall(r"<style[^>]*>(.*?)</style>", svg, re.S))))
+
     def attrs(el):
-        return {k: v for k, v in el.attrib.items() if not (k == "transform" and re.fullmatch(r"rotate\(-?0 [^)]*\)", v))
-                and not (k == "id" and el.tag.endswith("}g"))}
+        out = {k: v for k, v in el.attrib.items() if not (k == "transform" and re.fullmatch(r"rotate\(-?0 [^)]*\)", v))
+               and not (k == "id" and el.tag.endswith("}g"))}
+        if styles and "style" in out:
+            declared = dict(tuple(x.strip() for x in d.split(":", 1)) for d in out.pop("style").split(";") if d.strip())
+            kept = {k: v for k, v in declared.items() if k in sheet | {"font"}}
+            out.update({k: v for k, v in declared.items() if k not in kept})
+            if kept:
+                out["style"] = "; ".join(f"{k}: {v}" for k, v in kept.items())
+        return out
 
     out = []
 
@@ -183,7 +194,8 @@ def test_flattened_groups_draw_the_same_picture(run, monkeypatch):
 
 
 def test_pdf_images_are_the_figures_without_unused_ids_and_groups(run):
-    """The PDF's data-URI figures (image_svg): matplotlib's SVG with nothing a renderer sees removed."""
+    """The PDF's data-URI figures (image_svg): matplotlib's SVG with nothing a renderer sees removed,
+    its styles as presentation attributes where they rank the same."""
     from f16verify.report.svg import image_svg
 
     raw = plots.simulation_figure(run, "title")
@@ -192,7 +204,12 @@ def test_pdf_images_are_the_figures_without_unused_ids_and_groups(run):
     assert image.count("<g") < raw.count("<g") / 4 and len(image) < len(raw)
     ids = set(re.findall(r'\bid="([^"]+)"', image))
     assert ids == set(re.findall(r'(?:url\(#|href="#)([^")]+)', image))  # only the referenced ids stay
-    assert _drawn(image) == _drawn(raw[raw.index("<svg"):]) and image_svg(image) == image
+    assert _drawn(image, styles=True) == _drawn(raw[raw.index("<svg"):], styles=True) and image_svg(image) == image
+    # every style is a presentation attribute, but the properties the sheet sets (*{stroke-linejoin,
+    # stroke-linecap}: a rule ranks above an attribute) and the font shorthand
+    assert set(re.findall(r'style="([a-z-]+):', image)) <= {"stroke-linecap", "stroke-linejoin", "font"}
+    assert ' fill="none"' in image and ' font-size="' in image
+    assert 'style="fill' not in image and 'style="stroke:' not in image
 
 
 def test_rerender_reads_the_figures_back_from_the_page(tmp_path):
