@@ -57,6 +57,23 @@ def status_fails(status: str, n_checks: int) -> bool:
     return status == "error" or (status == "stopped" and n_checks == 0)
 
 
+def expected_stop(case: Mapping[str, Any]) -> bool:
+    """Did the case stop as it should (a divergence the case sets out to show)?
+
+    A run that stops although no check of the case judges its stop makes the runner add a
+    FAIL check (``run … completed``); a ``stopped`` case whose verdict is not FAIL therefore
+    had every stop judged by its checks, and the verdict says the stop was the expected result.
+    """
+    return case.get("status") == "stopped" and not case.get("run_failed") and case.get("verdict") != FAIL
+
+
+def printed_with_key_figure(case: Mapping[str, Any]) -> bool:
+    """Does report.pdf show the case's first (key) figure?  For every case that does not simply
+    PASS: a FAIL, a DEVIATION, an INFO-only case, or one that stopped as expected (the PDF stays
+    short; every figure is in index.html)."""
+    return case.get("verdict") != PASS or expected_stop(case)
+
+
 def to_json_value(x: Any) -> Any:
     """``x`` as plain JSON values.
 

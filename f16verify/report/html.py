@@ -20,7 +20,8 @@ import jinja2
 from markupsafe import Markup, escape
 
 from .. import registers
-from ..schema import DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, validate
+from ..schema import (DEVIATION, FAIL, INFO, NOT_TESTED, PASS, WORST_FIRST, expected_stop,
+                      printed_with_key_figure, validate)
 from . import fmt
 from .svg import FigureError, clean_svg, figure_key, image_svg, load_svg, mark
 
@@ -77,7 +78,7 @@ def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str,
     figs = []
     for k, f in enumerate(case.get("figures", []), start=1):
         item = {"file": "" if f["file"] == PAGE else f["file"], "caption": f.get("caption", ""), "number": k,
-                "svg": None, "error": ""}
+                "svg": None, "error": "", "print_file": f.get("print_file", "")}
         key = figure_key(case["id"], f["name"]) if "name" in f else None
         try:
             if key is not None and key in svgs:
@@ -93,23 +94,27 @@ def _figures(case: Mapping[str, Any], base_dir: Path, anchor: str,
     return figs
 
 
-def _figure_sources(case: Mapping[str, Any], svgs: Mapping[str, str]) -> list[dict[str, Any]]:
+def _figure_sources(case: Mapping[str, Any], base_dir: Path, svgs: Mapping[str, str]) -> list[dict[str, Any]]:
     """The case's figures for the printed document, which shows the first one only (the key
-    figure: report-pdf.html.j2 takes ``figures[0]``): that one with an image source (``src``), a
-    data URI of the SVG text in ``svgs`` (:func:`.svg.image_svg`) or the figure file an older
-    document names (relative to the report folder); the others with their captions only."""
+    figure: report-pdf.html.j2 takes ``figures[0]``): that one with an image source (``src``) and
+    its caption -- its print version (``print_file``, relative to the report folder ``base_dir``,
+    with ``print_caption``) when the file is there, else a data URI of the page's SVG text in
+    ``svgs`` (:func:`.svg.image_svg`) or the figure file an older document names; the others with
+    their captions only."""
     import base64
 
     figs = []
     for k, f in enumerate(case.get("figures", []), start=1):
         key = figure_key(case["id"], f["name"]) if "name" in f else None
-        src = ""
+        src, caption = "", f.get("caption", "")
         if k == 1:
-            if key is not None and key in svgs:
+            if f.get("print_file") and (Path(base_dir) / f["print_file"]).is_file():
+                src, caption = f["print_file"], f.get("print_caption", caption)
+            elif key is not None and key in svgs:
                 src = "data:image/svg+xml;base64," + base64.b64encode(image_svg(svgs[key]).encode("utf-8")).decode()
             else:
                 src = "" if f["file"] == PAGE else f["file"]
-        figs.append({"file": "" if f["file"] == PAGE else f["file"], "src": src, "caption": f.get("caption", ""),
+        figs.append({"file": "" if f["file"] == PAGE else f["file"], "src": src, "caption": caption,
                      "number": k, "svg": None, "error": "" if src or k > 1 else "figure not available"})
     return figs
 
@@ -140,16 +145,6 @@ def _case_texts(case: Mapping[str, Any]) -> list[str]:
         texts.append(t.get("title", ""))
     texts += [f.get("caption", "") for f in case.get("figures", [])]
     return texts
-
-
-def expected_stop(case: Mapping[str, Any]) -> bool:
-    """Did the case stop as it should (a divergence the case sets out to show)?
-
-    A run that stops although no check of the case judges its stop makes the runner add a
-    FAIL check (``run … completed``); a ``stopped`` case whose verdict is not FAIL therefore
-    had every stop judged by its checks, and the verdict says the stop was the expected result.
-    """
-    return case.get("status") == "stopped" and not case.get("run_failed") and case.get("verdict") != FAIL
 
 
 def status_text(case: Mapping[str, Any]) -> str:
@@ -287,8 +282,9 @@ def build_context(doc: Mapping[str, Any], base_dir: Path, svgs: Mapping[str, str
         case_views.append({
             "case": case, "anchor": anchor, "counts": counts, "checks": check_views,
             "status": status_text(case), "expected_stop": expected_stop(case),
+            "key_figure": printed_with_key_figure(case),
             "figures": _figures(case, base_dir, anchor, svgs or {}) if figures else
-            _figure_sources(case, svgs or {}),
+            _figure_sources(case, base_dir, svgs or {}),
             "timeseries": _timeseries(case),
             "setup": fmt.setup_rows(case.get("setup", {})),
             "registers": [{"id": a, "kind": lookup.get(a, {}).get("kind", ""),

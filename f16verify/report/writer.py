@@ -57,11 +57,13 @@ def read_document(results_json: Path) -> dict[str, Any]:
 
 
 def referenced_files(doc: Mapping[str, Any]) -> list[str]:
-    """Relative paths of the time-series files (and, in older documents, the figure files) the
-    document refers to (sorted, unique; figures kept inside index.html are not files of their own)."""
+    """Relative paths of the time-series files, the figures' print versions (and, in older documents,
+    the figure files) the document refers to (sorted, unique; figures kept inside index.html are not
+    files of their own)."""
     files = set()
     for case in doc.get("cases", []):
         files.update(f["file"] for f in case.get("figures", []) if f["file"] != HTML)
+        files.update(f["print_file"] for f in case.get("figures", []) if "print_file" in f)
         if case.get("timeseries"):
             files.add(case["timeseries"])
         files.update(t["file"] for t in case.get("timeseries_files", []))

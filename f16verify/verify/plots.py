@@ -247,6 +247,151 @@ def _simulation_figure(result, title: str) -> str:
     return to_svg(fig)
 
 
+#: the printed report's key figure (report.pdf): the width of its column (half the A4 text width, 92 mm)
+#: so that it prints 1:1, and its fixed margins [in]: the y labels on the left, one legend row on top
+PRINT_WIDTH_IN = 3.6
+PRINT_LEFT_IN, PRINT_RIGHT_IN, PRINT_TOP_IN, PRINT_BOTTOM_IN, PRINT_HSPACE_IN = 0.56, 0.08, 0.3, 0.36, 0.1
+PRINT_LEGEND_ROW_IN = 0.115  # [in] each further legend row
+#: the panels' height [in]: at most this, less when the figure would exceed the column's height
+PRINT_PANEL_IN, PRINT_HEIGHT_MAX_IN = 0.95, 4.1
+PRINT_YLABEL_IN = 0.42  # [in] the y label's centre left of the axes (tick labels of up to 5 characters)
+#: the print figure's text: 6.5 pt at 1:1 in the PDF
+PRINT_STYLE = {"font.size": 6.5, "axes.labelsize": 6.5, "xtick.labelsize": 6.0, "ytick.labelsize": 6.0,
+               "legend.fontsize": 6.5, "lines.linewidth": 0.9, "xtick.major.size": 2.5, "ytick.major.size": 2.5,
+               "axes.linewidth": 0.6}
+#: a print panel's line has at most this many points (its plot area is ~3 in wide)
+PRINT_MAX_POINTS = 400
+
+
+def simulation_print_figure(result) -> str:
+    """The print version of a run's figure (report.pdf's key figure): each loop's command, reference
+    model and plant output, and the elevator's command and position with its Table 1 limits; one
+    panel each, :data:`PRINT_WIDTH_IN` wide, one legend row on top.  The pseudo-controls, the rates
+    and the throttle stay in the page's figure (:func:`simulation_figure`).
+
+    Returns the SVG as a file of its own (XML prolog included).
+    """
+    with print_style():
+        return _svg_document(_simulation_print_figure(result))
+
+
+def inversion_print_figure(results: dict) -> str:
+    """The print version of an inversion case's figure (report.pdf's key figure): per run (one
+    colour each) the prescribed pseudo-control (solid) and the achieved output derivative (dashed),
+    and the |inversion error| on a log scale; :data:`PRINT_WIDTH_IN` wide, the legend on top.
+
+    Returns the SVG as a file of its own (XML prolog included).
+    """
+    with print_style():
+        return _svg_document(_inversion_print_figure(results))
+
+
+@contextmanager
+def print_style():
+    """The report's figure settings (:func:`style`) with the print figures' text and line sizes."""
+    import matplotlib
+
+    with style(), matplotlib.rc_context(PRINT_STYLE):
+        yield
+
+
+def _svg_document(fig) -> str:
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "f16verify"})
+    return buf.getvalue()
+
+
+def _print_panels(n: int, legend_rows: int = 1):
+    """A print figure of ``n`` panels stacked on a shared time axis, ``legend_rows`` legend rows
+    above them: ``(fig, axes, panel height [in])``; y labels at a fixed distance left of the axes."""
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    top = PRINT_TOP_IN + (legend_rows - 1) * PRINT_LEGEND_ROW_IN
+    frame = top + PRINT_BOTTOM_IN + (n - 1) * PRINT_HSPACE_IN
+    panel = min(PRINT_PANEL_IN, (PRINT_HEIGHT_MAX_IN - frame) / n)
+    height = frame + n * panel
+    fig = Figure(figsize=(PRINT_WIDTH_IN, height))
+    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - PRINT_RIGHT_IN / PRINT_WIDTH_IN,
+                        top=1.0 - top / height, bottom=PRINT_BOTTOM_IN / height, hspace=PRINT_HSPACE_IN / panel)
+    width = PRINT_WIDTH_IN - PRINT_LEFT_IN - PRINT_RIGHT_IN
+    for ax in axes:
+        ax.yaxis.set_major_locator(MaxNLocator(4))
+        ax.yaxis.set_label_coords(-PRINT_YLABEL_IN / width, 0.5)
+    axes[-1].set_xlabel("t [s]")
+    axes[-1].xaxis.set_label_coords(0.5, -0.2 / panel)
+    axes[-1].xaxis.label.set_verticalalignment("top")
+    return fig, axes, panel
+
+
+def _print_legend(fig, handles, labels, ncol: int) -> None:
+    """The print figure's one legend, centred in the rows above the panels."""
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 1.0), ncol=ncol, frameon=False,
+               borderaxespad=0.1, handlelength=1.6, columnspacing=0.9, handletextpad=0.35, labelspacing=0.25)
+
+
+def _print_line(ax, t, y, *args, **kwargs):
+    """``ax.plot`` of ``(t, y)`` reduced to :data:`PRINT_MAX_POINTS` (:func:`display_points`)."""
+    return ax.plot(*display_points(np.asarray(t), np.asarray(y, dtype=float), PRINT_MAX_POINTS), *args, **kwargs)
+
+
+def _simulation_print_figure(result):
+    """The ``Figure`` of :func:`simulation_print_figure` (call inside :func:`print_style`)."""
+    from matplotlib.lines import Line2D
+
+    loops = result.meta["loops"]
+    fig, axes, _ = _print_panels(len(loops) + 1)
+    t = result.t
+    for ax, lid in zip(axes, loops):
+        out = loop(lid).output
+        y, unit = _scaled(out, result[out])
+        _print_line(ax, t, _scaled(out, result[f"{lid}.cmd"])[0], "k--")
+        _print_line(ax, t, _scaled(out, result[f"{lid}.rm"])[0], color="tab:orange")
+        _print_line(ax, t, y, color="tab:blue")
+        ax.set_ylabel(f"{out} [{unit}]" if unit else out)
+    ax = axes[-1]
+    _print_line(ax, t, np.degrees(result["de_cmd"]), "k--")
+    _print_line(ax, t, np.degrees(result["de"]), color="tab:blue")
+    for lim in (ELEVATOR.u_min, ELEVATOR.u_max):
+        ax.axhline(math.degrees(lim), color="tab:red", lw=0.7, ls=":")
+    ax.set_ylim(-30, 30)
+    ax.set_ylabel("eta [deg]")
+    # one legend for all panels (in the elevator panel the blue line is its position)
+    handles = [Line2D([], [], color="k", ls="--"), Line2D([], [], color="tab:orange"),
+               Line2D([], [], color="tab:blue"), Line2D([], [], color="tab:red", lw=0.7, ls=":")]
+    _print_legend(fig, handles, ["command", "reference model", "plant output, eta", "limits"], ncol=4)
+    return fig
+
+
+def _inversion_print_figure(results: dict):
+    """The ``Figure`` of :func:`inversion_print_figure` (call inside :func:`print_style`)."""
+    import matplotlib
+    from matplotlib.lines import Line2D
+
+    ncol = 2 if len(results) > 2 else 4
+    fig, axes, _ = _print_panels(2, legend_rows=-(-(len(results) + 2) // ncol))
+    handles, labels, unit = [], [], ""
+    many = len(results) > 10  # more runs than the colour cycle has colours
+    for k, (name, r) in enumerate(results.items()):
+        colour = matplotlib.colormaps["tab20"](k % 20) if many else f"C{k}"
+        unit = r.unit("nu")
+        _print_line(axes[0], r.t, r["nu"], color=colour)
+        _print_line(axes[0], r.t, r["achieved"], color=colour, ls="--")
+        err = np.abs(r["error"])
+        _print_line(axes[1], r.t, np.where(err > 0, err, np.nan), color=colour)
+        handles.append(Line2D([], [], color=colour))
+        labels.append(name)
+    axes[1].set_yscale("log")
+    plain_log_labels(axes[1].yaxis)
+    axes[0].set_ylabel(f"nu, y^(r) [{unit}]")
+    axes[1].set_ylabel(f"|error| [{unit}]")
+    handles += [Line2D([], [], color="0.3"), Line2D([], [], color="0.3", ls="--")]
+    labels += ["nu (prescribed)", "y^(r) (achieved)"]
+    _print_legend(fig, handles, labels, ncol=ncol)
+    return fig
+
+
 def inversion_figure(results: dict, title: str) -> str:
     """Pseudo-control vs achieved derivative and |inversion error| (log scale) for each run."""
     with style():

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import F16VerifyError
 from ..fcs.loops import loop
-from ..schema import FAIL
+from ..schema import FAIL, printed_with_key_figure
 from ..sim import InversionScenario, fly_run
 from ..sim.result import EXACT_DIGITS, SimulationResult
 from .aggregate import case_verdict, status_fails
@@ -204,16 +204,16 @@ def run_case(case: Case, out_dir: Path, full_timeseries: bool = False) -> dict:
                 checks.append(Check(case.requirements[0], f"run {n} completed", False, "==", True, "", None, FAIL,
                                     r.reason))
     record["checks"] = [c.to_dict() for c in checks]
+    record["run_failed"] = status_fails(record["status"], len(record["checks"]))
+    record["verdict"] = FAIL if record["run_failed"] else case_verdict(record["checks"])
     # outputs: time series, figures, tables
     record["timeseries_files"] = [_write_timeseries(case.id, name, r, case_dir, full_timeseries)
                                   for name, r in results.items()]
     if record["timeseries_files"]:
         record["timeseries"] = record["timeseries_files"][0]["file"]
-    record["figures"] = _figures(case, results, proc)
+    record["figures"] = _figures(case, results, proc, case_dir if printed_with_key_figure(record) else None)
     record["tables"] = proc.tables + _run_tables(case, results) + _real_loop_tables(ctx)
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
-    record["run_failed"] = status_fails(record["status"], len(record["checks"]))
-    record["verdict"] = FAIL if record["run_failed"] else case_verdict(record["checks"])
     return record
 
 
@@ -232,19 +232,42 @@ def _write_timeseries(case_id: str, run: str, r: SimulationResult, case_dir: Pat
             "decimated": step > 1, "step": step, "digits": digits}
 
 
-def _figures(case: Case, results: dict, proc: ProcedureResult) -> list[dict]:
+def print_figure_name(figure: str) -> str:
+    """The file name of a figure's print version: ``<figure>.print.svg`` (in ``cases/<id>/``)."""
+    return f"{figure}.print.svg"
+
+
+def _figures(case: Case, results: dict, proc: ProcedureResult, print_dir: Path | None) -> list[dict]:
+    """The case's figures (their SVG text under ``svg``).  With a ``print_dir`` (the case's folder,
+    given for a case report.pdf shows with its key figure), the first figure of a simulation or an
+    inversion case also gets a print version, written there and named under ``print_file``."""
     from . import plots
 
     figs = []
+    prints: dict[str, tuple[str, str]] = {}  # figure name -> (print file, its caption)
     try:
         if case.kind == "simulation":
             for name, r in results.items():
                 figs.append((f"run-{name}", plots.simulation_figure(r, f"{case.id} ({name}): {case.title}"),
                              f"Run {name}: commands, reference models and plant outputs; pseudo-controls; "
                              "actuator positions and rates with their limits."))
+            if results and print_dir is not None:
+                name, r = next(iter(results.items()))
+                file = print_figure_name(f"run-{name}")
+                (print_dir / file).write_text(plots.simulation_print_figure(r), encoding="utf-8")
+                prints[f"run-{name}"] = (f"cases/{case.id}/{file}",
+                                         f"Run {name}: command, reference model and plant output of each loop; "
+                                         "elevator command and position with its limits (dotted). The "
+                                         "pseudo-controls, the rates and the throttle are in index.html.")
         elif case.kind == "inversion" and results:
             figs.append(("inversion", plots.inversion_figure(results, f"{case.id}: {case.title}"),
                          "Prescribed pseudo-control, achieved output derivative and inversion error."))
+            if print_dir is not None:
+                file = print_figure_name("inversion")
+                (print_dir / file).write_text(plots.inversion_print_figure(results), encoding="utf-8")
+                prints["inversion"] = (f"cases/{case.id}/{file}",
+                                       "Per run (one colour each): prescribed pseudo-control nu (solid) and achieved "
+                                       "output derivative y^(r) (dashed); |inversion error| (log scale).")
         elif case.kind == "actuator" and results:
             figs.append(("actuator", plots.actuator_figure(results, f"{case.id}: {case.title}"),
                          "Actuator command, position and rate with the Table 1 limits (dotted)."))
@@ -252,7 +275,13 @@ def _figures(case: Case, results: dict, proc: ProcedureResult) -> list[dict]:
         figs = []
         proc.tables.append({"title": "figure not drawn", "columns": ["reason"], "rows": [[repr(exc)]]})
     figs += list(proc.figures)
-    return [{"name": name, "file": "index.html", "caption": caption, "svg": svg} for name, svg, caption in figs]
+    out = []
+    for name, svg, caption in figs:
+        entry = {"name": name, "file": "index.html", "caption": caption, "svg": svg}
+        if name in prints:
+            entry["print_file"], entry["print_caption"] = prints[name]
+        out.append(entry)
+    return out
 
 
 def _real_loop_tables(ctx: RunContext) -> list[dict]:
