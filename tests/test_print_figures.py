@@ -133,3 +133,59 @@ def test_only_a_case_the_pdf_shows_with_a_figure_gets_a_print_version(tmp_path):
     (copy / key["print_file"]).unlink()  # without it: the page's figure
     fallback = render_pdf_html(plain, copy, svgs)
     assert "print.svg" not in fallback and "data:image/svg+xml;base64," in fallback
+
+
+def test_region_print_figure_is_the_page_figure_drawn_for_the_pdf_column():
+    from f16verify.analysis.figures import plot_region, plot_region_print
+    from f16verify.analysis.loop_regions import loop_region
+
+    region = loop_region("V1")
+    with plots.print_style():
+        fig = plot_region_print(region)
+        screen = plot_region(region)
+        (ax,), (ax_screen,) = fig.axes, screen.axes
+        assert len(ax.lines) == len(ax_screen.lines)  # the same boundaries, design point and margin line
+        for line, ref in zip(ax.lines, ax_screen.lines):
+            np.testing.assert_array_equal(line.get_xydata(), ref.get_xydata())
+        design = [line for line in ax.lines if line.get_marker() == "o"][0]
+        assert tuple(design.get_xydata()[0]) == tuple(region.design_point)
+        assert (ax.get_xlim(), ax.get_ylim()) == (ax_screen.get_xlim(), ax_screen.get_ylim())
+        renderer = fig._get_renderer()
+        fig.draw_without_rendering()
+        assert tuple(fig.get_size_inches())[0] == plots.PRINT_WIDTH_IN
+        legend = fig.legends[0]
+        box = legend.get_window_extent(renderer)
+        assert box.y1 <= ax.get_window_extent(renderer).y0 and box.y0 >= fig.bbox.y0  # below the axes, inside
+        assert box.x0 >= fig.bbox.x0 and box.x1 <= fig.bbox.x1
+        labels = [t.get_text() for t in legend.get_texts()]
+        assert labels == [t.get_text() for t in ax_screen.get_legend().get_texts()]
+        assert any(t.startswith("RRB") or t.startswith("CRB") for t in labels) and min(
+            t.get_fontsize() for t in legend.get_texts()) >= 6.0
+
+
+def test_a_procedure_offers_its_key_figure_print_version_and_the_runner_writes_it_only_when_asked(tmp_path):
+    from f16verify.verify.cases import load_case
+    from f16verify.verify.procedures import ProcedureResult
+    from f16verify.verify.runner import _figures
+
+    case = load_case(CASES / "TAB-08.toml")
+    drawn = []
+
+    def draw():
+        drawn.append(1)
+        return '<?xml version="1.0"?><svg xmlns="http://www.w3.org/2000/svg"/>', "the print caption"
+
+    def proc(prints):
+        return ProcedureResult(figures=[("region_a", "<svg/>", "caption a"), ("region_b", "<svg/>", "caption b")],
+                               prints=prints)
+    assert all("print_file" not in f for f in _figures(case, {}, proc({"region_a": draw}), None)) and not drawn
+    figs = _figures(case, {}, proc({"region_a": draw, "region_b": draw}), tmp_path)
+    assert drawn == [1]  # the key figure's only
+    assert figs[0]["print_file"] == "cases/TAB-08/region_a.print.svg" and figs[0]["print_caption"] == "the print caption"
+    assert (tmp_path / "region_a.print.svg").read_text().startswith("<?xml") and "print_file" not in figs[1]
+
+    def broken():
+        raise RuntimeError("no font")
+    failing = proc({"region_a": broken})
+    figs = _figures(case, {}, failing, tmp_path / "x")
+    assert "print_file" not in figs[0] and failing.tables[-1]["title"] == "print figure not drawn"

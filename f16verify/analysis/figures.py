@@ -23,18 +23,13 @@ def _tex(name: str) -> str:
     return f"${head}_{{{tail.upper()}}}$" if tail else f"${head}$"
 
 
-def plot_region(region: RegionMap, title: str | None = None):
-    """A matplotlib ``Figure`` of ``region``: admissible cells shaded, root boundaries (solid
-    where they delimit the admissible set, dotted elsewhere), the design point and its margin."""
-    from matplotlib.figure import Figure
-
+def _draw_region(ax, region: RegionMap, marker_size: float = 6.0, line_width: float = 1.8) -> list:
+    """Draw ``region`` on ``ax`` (admissible cells shaded, root boundaries solid where they delimit
+    the admissible set and dotted elsewhere, the design point and its margin); returns the legend
+    handles, each labelled with what it shows."""
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    # 12 in wide (the report's column, shown 1:1), the legend in a fixed column right of the axes:
-    # it never hides the design point or a boundary, and no position search is needed
-    fig = Figure(figsize=(12.0, 5.6))
-    fig.subplots_adjust(left=0.07, right=0.56, top=0.9, bottom=0.11)
-    ax = fig.add_subplot(1, 1, 1)
     xs, ys = region.grid
     handles = []
     if np.any(region.mask):
@@ -44,22 +39,20 @@ def plot_region(region: RegionMap, title: str | None = None):
     for c in region.curves:
         color, name = _STYLE[c.kind]
         pts = c.points
-        ax.plot(pts[:, 0], pts[:, 1], ls=":", lw=0.8, color=color, alpha=0.6)
+        ax.plot(pts[:, 0], pts[:, 1], ls=":", lw=0.8 * line_width / 1.8, color=color, alpha=0.6)
         active = np.where(c.active[:, None], pts, np.nan)
         label = None if c.kind in seen or not np.any(c.active) else name
         if label:
             seen.add(c.kind)
-        line = ax.plot(active[:, 0], active[:, 1], lw=1.8, color=color, label=label)[0]
+        line = ax.plot(active[:, 0], active[:, 1], lw=line_width, color=color, label=label)[0]
         if label:
             handles.append(line)
     if seen:
-        from matplotlib.lines import Line2D
-
         handles.append(Line2D([], [], ls=":", lw=0.8, color="0.4",
                               label="dotted: the same boundary where it does not delimit the region"))
     d = region.design_point
     margin = f", margin {region.margin:.3g}" if np.isfinite(region.margin) else ""
-    handles.append(ax.plot([d[0]], [d[1]], marker="o", ms=6, color="black", ls="none", zorder=5,
+    handles.append(ax.plot([d[0]], [d[1]], marker="o", ms=marker_size, color="black", ls="none", zorder=5,
                            label=f"design point ({region.params[0]} = {d[0]:g}, "
                                  f"{region.params[1]} = {d[1]:g}){margin}")[0])
     if region.nearest[1] is not None:
@@ -71,10 +64,56 @@ def plot_region(region: RegionMap, title: str | None = None):
     ax.set_xlabel(_tex(region.params[0]))
     ax.set_ylabel(_tex(region.params[1]))
     ax.grid(True, lw=0.3, alpha=0.5)
+    return handles
+
+
+def plot_region(region: RegionMap, title: str | None = None):
+    """A matplotlib ``Figure`` of ``region`` (:func:`_draw_region`), 12 in wide: the report's
+    column, shown 1:1."""
+    from matplotlib.figure import Figure
+
+    # the legend in a fixed column right of the axes: it never hides the design point or a
+    # boundary, and no position search is needed
+    fig = Figure(figsize=(12.0, 5.6))
+    fig.subplots_adjust(left=0.07, right=0.56, top=0.9, bottom=0.11)
+    ax = fig.add_subplot(1, 1, 1)
+    handles = _draw_region(ax, region)
     ax.set_title(title or f"Γ-admissible region (Γ: {region.boundary})", fontsize=10, loc="left")
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=9,
               frameon=False)
     return fig
+
+
+#: the print figures' width [in]: report.pdf's figure column (half the A4 text width, 92 mm; the
+#: time histories of verify.plots too), so that they print 1:1; a region's fixed layout: the axes
+#: on top, the legend in the rows below them
+PRINT_WIDTH_IN, PRINT_AXES_HEIGHT_IN, PRINT_LEGEND_ROW_IN = 3.6, 2.3, 0.125
+PRINT_LEFT_IN, PRINT_RIGHT_IN, PRINT_TOP_IN, PRINT_GAP_IN = 0.5, 0.1, 0.08, 0.42
+
+
+def plot_region_print(region: RegionMap):
+    """The print version of :func:`plot_region` (report.pdf's key figure, shown 1:1 in its
+    :data:`PRINT_WIDTH_IN` column): the same drawing, 6.5 pt text, the legend below the axes
+    (one entry a row), no title (the caption names the loop)."""
+    from matplotlib.figure import Figure
+
+    probe = Figure()
+    n_rows = len(_draw_region(probe.add_subplot(1, 1, 1), region))  # the legend's rows
+    height = PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN + PRINT_GAP_IN + n_rows * PRINT_LEGEND_ROW_IN + 0.05
+    fig = Figure(figsize=(PRINT_WIDTH_IN, height))
+    fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - PRINT_RIGHT_IN / PRINT_WIDTH_IN,
+                        top=1.0 - PRINT_TOP_IN / height, bottom=1.0 - (PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN) / height)
+    ax = fig.add_subplot(1, 1, 1)
+    handles = _draw_region(ax, region, marker_size=4.0, line_width=1.2)
+    fig.legend(handles=handles, loc="upper left", frameon=False, fontsize=6.0, borderaxespad=0.0,
+               bbox_to_anchor=(0.02, 1.0 - (PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN + PRINT_GAP_IN) / height),
+               handlelength=1.6, handletextpad=0.4, labelspacing=0.3)
+    return fig
+
+
+def region_print_svg(region: RegionMap) -> str:
+    """:func:`plot_region_print` as an SVG file of its own (XML prolog included; deterministic)."""
+    return figure_svg(plot_region_print(region))
 
 
 def figure_svg(fig) -> str:

@@ -13,6 +13,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from ..analysis.figures import PRINT_WIDTH_IN
 from ..fcs.loops import loop
 from ..plant.actuators import ELEVATOR, THROTTLE
 from .units import OUTPUT_DISPLAY, display_unit
@@ -247,9 +248,9 @@ def _simulation_figure(result, title: str) -> str:
     return to_svg(fig)
 
 
-#: the printed report's key figure (report.pdf): the width of its column (half the A4 text width, 92 mm)
-#: so that it prints 1:1, and its fixed margins [in]: the y labels on the left, one legend row on top
-PRINT_WIDTH_IN = 3.6
+#: the printed report's key figure (report.pdf) is PRINT_WIDTH_IN wide (analysis.figures: the width of
+#: its column, half the A4 text width) so that it prints 1:1; its fixed margins [in]: the y labels on
+#: the left, the legend rows on top
 PRINT_LEFT_IN, PRINT_RIGHT_IN, PRINT_TOP_IN, PRINT_BOTTOM_IN, PRINT_HSPACE_IN = 0.56, 0.08, 0.3, 0.36, 0.1
 PRINT_LEGEND_ROW_IN = 0.115  # [in] each further legend row
 #: the panels' height [in]: at most this, less when the figure would exceed the column's height

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Callable, Mapping
 
 import numpy as np
@@ -30,6 +31,9 @@ class ProcedureResult:
     values: Mapping = field(default_factory=dict)  # a dict, or LazyValues computed when a check uses them
     tables: list = field(default_factory=list)
     figures: list = field(default_factory=list)  # (name, svg text, caption)
+    #: figure name -> a function drawing its print version: () -> (SVG file text, caption); the
+    #: runner calls it for the key figure of a case report.pdf shows with it
+    prints: dict = field(default_factory=dict)
 
 
 def procedure(fn):
@@ -220,7 +224,7 @@ def stability(case) -> ProcedureResult:
 
     loops = case.runs[0].scenario.loops or tabulated_loops()
     # the values and the tables below share one pole table and one region per loop (cached per process)
-    tables, figures = [], []
+    tables, figures, prints = [], [], {}
     for lid in loops:
         res = loop_analysis(lid)
         try:
@@ -249,9 +253,11 @@ def stability(case) -> ProcedureResult:
             tables.append({"title": f"{lid}: region figure not drawn", "columns": ["reason"], "rows": [[str(exc)]]})
             continue
         margin = region.margin
-        figures.append((f"region_{lid}", svg, f"{lid}: Gamma-stability region in the ({', '.join(region.params)}) "
-                        f"plane, design point marked (margin {format(margin, '.3g') if np.isfinite(margin) else 'n/a'})"))
-    return ProcedureResult(values=stability_values(), tables=tables, figures=figures)
+        caption = (f"{lid}: Gamma-stability region in the ({', '.join(region.params)}) "
+                   f"plane, design point marked (margin {format(margin, '.3g') if np.isfinite(margin) else 'n/a'})")
+        figures.append((f"region_{lid}", svg, caption))
+        prints[f"region_{lid}"] = partial(_region_print, region, caption)
+    return ProcedureResult(values=stability_values(), tables=tables, figures=figures, prints=prints)
 
 
 def _fmt_roots(pairs) -> str:
@@ -397,6 +403,15 @@ def smooth_fidelity(case) -> ProcedureResult:
     return ProcedureResult(values=values, tables=tables, figures=[_smooth_figure(ac)])
 
 
+def _region_print(region, caption: str) -> tuple[str, str]:
+    """The print version of a region figure (:func:`..analysis.figures.region_print_svg`) and its caption."""
+    from ..analysis.figures import region_print_svg
+    from .plots import print_style
+
+    with print_style():
+        return region_print_svg(region), caption + "."
+
+
 def _smooth_figure(ac: F16):
     """C_Z and C_m against alpha at eta = 0 and -10 deg: values, first and second alpha-partials per mode."""
     from .plots import style
@@ -449,7 +464,7 @@ def designed_stability(case) -> ProcedureResult:
     from .plots import style
 
     loops = case.runs[0].scenario.loops or [s.id for s in all_loops() if s.has_designed_gains]
-    values, tables, figures = {}, [], []
+    values, tables, figures, prints = {}, [], [], {}
     for lid in loops:
         spec = get_loop(lid)
         if not spec.has_designed_gains:
@@ -480,10 +495,10 @@ def designed_stability(case) -> ProcedureResult:
             values[f"{lid}_{sit}_margin_vs_recorded"] = abs(reg.margin - recorded) / recorded
             with style():  # the report's figure settings (fonts as text, sizes)
                 svg = region_figure(lid, region=reg)
-            figures.append((f"region_{lid}_{sit}", svg,
-                            f"{lid} ({sit}): Γ = {boundary} in the ({', '.join(params)}) plane; designed point "
-                            f"{'inside' if reg.inside else 'OUTSIDE'}, margin {reg.margin:.3g} "
-                            f"(recorded {recorded:.3g})"))
+            caption = (f"{lid} ({sit}): Γ = {boundary} in the ({', '.join(params)}) plane; designed point "
+                       f"{'inside' if reg.inside else 'OUTSIDE'}, margin {reg.margin:.3g} (recorded {recorded:.3g})")
+            figures.append((f"region_{lid}_{sit}", svg, caption))
+            prints[f"region_{lid}_{sit}"] = partial(_region_print, reg, caption)
         g = ", ".join(f"{k} = {v:g}" for k, v in spec.gains.items())
         rm = ", ".join(f"a{i} = {a:g}" for i, a in enumerate(spec.reference_model.coefficients))
         tables.append({"title": f"{lid} (designed, not from the thesis): {rm}; {g}; Γ = {boundary}",
@@ -491,7 +506,7 @@ def designed_stability(case) -> ProcedureResult:
                                    "all in Γ", "structure"], "rows": rows})
         tables.append({"title": f"{lid}: justification of the design", "columns": ["text"],
                        "rows": [[design["justification"]]]})
-    return ProcedureResult(values=values, tables=tables, figures=figures)
+    return ProcedureResult(values=values, tables=tables, figures=figures, prints=prints)
 
 
 def _speed_ranges(emap, altitude_index: int, test) -> str:

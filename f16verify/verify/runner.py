@@ -239,35 +239,31 @@ def print_figure_name(figure: str) -> str:
 
 def _figures(case: Case, results: dict, proc: ProcedureResult, print_dir: Path | None) -> list[dict]:
     """The case's figures (their SVG text under ``svg``).  With a ``print_dir`` (the case's folder,
-    given for a case report.pdf shows with its key figure), the first figure of a simulation or an
-    inversion case also gets a print version, written there and named under ``print_file``."""
+    given for a case report.pdf shows with its key figure), the first figure also gets its print
+    version when it has one (a simulation or an inversion case's, or one its procedure offers in
+    ``proc.prints``): written there and named under ``print_file``, its caption ``print_caption``."""
     from . import plots
 
     figs = []
-    prints: dict[str, tuple[str, str]] = {}  # figure name -> (print file, its caption)
+    prints: dict = dict(proc.prints)  # figure name -> () -> (print SVG file text, its caption)
     try:
         if case.kind == "simulation":
             for name, r in results.items():
                 figs.append((f"run-{name}", plots.simulation_figure(r, f"{case.id} ({name}): {case.title}"),
                              f"Run {name}: commands, reference models and plant outputs; pseudo-controls; "
                              "actuator positions and rates with their limits."))
-            if results and print_dir is not None:
-                name, r = next(iter(results.items()))
-                file = print_figure_name(f"run-{name}")
-                (print_dir / file).write_text(plots.simulation_print_figure(r), encoding="utf-8")
-                prints[f"run-{name}"] = (f"cases/{case.id}/{file}",
-                                         f"Run {name}: command, reference model and plant output of each loop; "
-                                         "elevator command and position with its limits (dotted). The "
-                                         "pseudo-controls, the rates and the throttle are in index.html.")
+                prints[f"run-{name}"] = lambda r=r, name=name: (
+                    plots.simulation_print_figure(r),
+                    f"Run {name}: command, reference model and plant output of each loop; elevator command "
+                    "and position with its limits (dotted). The pseudo-controls, the rates and the throttle "
+                    "are in index.html.")
         elif case.kind == "inversion" and results:
             figs.append(("inversion", plots.inversion_figure(results, f"{case.id}: {case.title}"),
                          "Prescribed pseudo-control, achieved output derivative and inversion error."))
-            if print_dir is not None:
-                file = print_figure_name("inversion")
-                (print_dir / file).write_text(plots.inversion_print_figure(results), encoding="utf-8")
-                prints["inversion"] = (f"cases/{case.id}/{file}",
-                                       "Per run (one colour each): prescribed pseudo-control nu (solid) and achieved "
-                                       "output derivative y^(r) (dashed); |inversion error| (log scale).")
+            prints["inversion"] = lambda: (
+                plots.inversion_print_figure(results),
+                "Per run (one colour each): prescribed pseudo-control nu (solid) and achieved output "
+                "derivative y^(r) (dashed); |inversion error| (log scale).")
         elif case.kind == "actuator" and results:
             figs.append(("actuator", plots.actuator_figure(results, f"{case.id}: {case.title}"),
                          "Actuator command, position and rate with the Table 1 limits (dotted)."))
@@ -275,12 +271,17 @@ def _figures(case: Case, results: dict, proc: ProcedureResult, print_dir: Path |
         figs = []
         proc.tables.append({"title": "figure not drawn", "columns": ["reason"], "rows": [[repr(exc)]]})
     figs += list(proc.figures)
-    out = []
-    for name, svg, caption in figs:
-        entry = {"name": name, "file": "index.html", "caption": caption, "svg": svg}
-        if name in prints:
-            entry["print_file"], entry["print_caption"] = prints[name]
-        out.append(entry)
+    out = [{"name": name, "file": "index.html", "caption": caption, "svg": svg} for name, svg, caption in figs]
+    if out and print_dir is not None and out[0]["name"] in prints:
+        key = out[0]
+        try:
+            text, caption = prints[key["name"]]()
+        except Exception as exc:  # noqa: BLE001 - without its print version the PDF shows the page's figure
+            proc.tables.append({"title": "print figure not drawn", "columns": ["reason"], "rows": [[repr(exc)]]})
+        else:
+            file = print_figure_name(key["name"])
+            (print_dir / file).write_text(text, encoding="utf-8")
+            key["print_file"], key["print_caption"] = f"cases/{case.id}/{file}", caption
     return out
 
 
