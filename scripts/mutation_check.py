@@ -234,6 +234,15 @@ MUTANTS = [
            "d[..., i + 1] = 2.0 * sigma * d[..., i] + r2 * d[..., i - 1]", "sign in the d_i recursion (4.22)"),
     Mutant("ANA-tolerance", "f16verify/analysis/pole_tables.py", "return 0.01 + 0.005 * abs(published)",
            "return 0.1 + 0.005 * abs(published)", "table-agreement tolerance ten times looser (spec Sec. 10)"),
+    # --- the report's evidence: print figures and the PDF's images
+    Mutant("PRT-cmd-units", "f16verify/verify/plots.py",
+           '        _print_line(ax, t, _scaled(out, result[f"{lid}.cmd"])[0], "k--")',
+           '        _print_line(ax, t, result[f"{lid}.cmd"], "k--")', "the print figure's command in SI, the plant in display units"),
+    Mutant("PRT-eta-sign", "f16verify/verify/plots.py", '    _print_line(ax, t, np.degrees(result["de"]), color="tab:blue")',
+           '    _print_line(ax, t, np.degrees(-result["de"]), color="tab:blue")', "the print figure's elevator with the wrong sign"),
+    Mutant("SVG-sheet-rank", "f16verify/report/svg.py",
+           '    ruled = _KEPT_IN_STYLE | {m.group(1) for m in re.finditer(r"([a-z][a-z-]*)\\s*:", sheet)}',
+           "    ruled = _KEPT_IN_STYLE", "the style sheet's properties moved to attributes, which the sheet then overrides"),
 ]
 
 
