@@ -67,10 +67,7 @@ def test_print_figure_fits_the_pdf_column_with_its_legend_and_labels_inside(run)
         legend = fig.legends[0].get_window_extent(renderer)
         assert box.x0 <= legend.x0 and legend.x1 <= box.x1 and legend.y1 <= box.y1  # nothing cut off
         assert legend.y0 >= max(ax.get_window_extent(renderer).y1 for ax in fig.axes)  # above the data
-        for ax in fig.axes:
-            for text in [ax.yaxis.label, *ax.get_yticklabels()]:
-                extent = text.get_window_extent(renderer)
-                assert extent.x0 >= box.x0 and text.get_fontsize() >= 6.0
+        _labels_clear_of_ticks(fig, renderer)
     svg = plots.simulation_print_figure(run)
     assert svg.startswith("<?xml") and f'width="{plots.PRINT_WIDTH_IN * 72:g}pt"' in svg
 
@@ -98,6 +95,31 @@ def test_inversion_print_figure_draws_each_run_in_its_colour():
         assert [t.get_text() for t in legend.get_texts()][:2] == ["small", "large"]
         box = legend.get_window_extent(renderer)
         assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1 and box.y0 >= top.get_window_extent(renderer).y1
+
+
+def _labels_clear_of_ticks(fig, renderer):
+    """Every y label inside the figure, left of its panel's tick labels, all in one column; text >= 6 pt."""
+    xs = []
+    for ax in fig.axes:
+        label = ax.yaxis.label.get_window_extent(renderer)
+        ticks = [t.get_window_extent(renderer) for t in ax.get_yticklabels() if t.get_text()]
+        assert label.x0 >= fig.bbox.x0 and ticks and label.x1 <= min(t.x0 for t in ticks)
+        assert min(t.get_fontsize() for t in [ax.yaxis.label, *ax.get_yticklabels()]) >= 6.0
+        xs.append(label.x1)
+    assert max(xs) - min(xs) < 1.5  # [px] one column (a text's height varies with its glyphs)
+
+
+def test_print_figure_y_labels_clear_long_tick_labels():
+    from f16verify.sim.inversion_test import inversion_test
+
+    # a constant pseudo-control of 0.0174 rad/s^2: tick labels of seven characters (0.01740)
+    results = {"const": inversion_test("q1", S.Constant(0.01742), sample_time=0.01, duration=1.0)}
+    with plots.print_style():
+        fig = plots._inversion_print_figure(results)
+        renderer = fig._get_renderer()
+        fig.draw_without_rendering()
+        assert max(len(t.get_text()) for t in fig.axes[0].get_yticklabels()) >= 6
+        _labels_clear_of_ticks(fig, renderer)
 
 
 def _case(tmp_path, cid, threshold):

@@ -87,7 +87,7 @@ def plot_region(region: RegionMap, title: str | None = None):
 #: the print figures' width [in]: report.pdf's figure column (half the A4 text width, 92 mm; the
 #: time histories of verify.plots too), so that they print 1:1; a region's fixed layout: the axes
 #: on top, the legend in the rows below them
-PRINT_WIDTH_IN, PRINT_AXES_HEIGHT_IN, PRINT_LEGEND_ROW_IN = 3.6, 2.3, 0.125
+PRINT_WIDTH_IN, PRINT_AXES_HEIGHT_IN, PRINT_LEGEND_ROW_IN = 3.6, 1.7, 0.115
 PRINT_LEFT_IN, PRINT_RIGHT_IN, PRINT_TOP_IN, PRINT_GAP_IN = 0.5, 0.1, 0.08, 0.42
 
 

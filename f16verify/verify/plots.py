@@ -251,11 +251,11 @@ def _simulation_figure(result, title: str) -> str:
 #: the printed report's key figure (report.pdf) is PRINT_WIDTH_IN wide (analysis.figures: the width of
 #: its column, half the A4 text width) so that it prints 1:1; its fixed margins [in]: the y labels on
 #: the left, the legend rows on top
-PRINT_LEFT_IN, PRINT_RIGHT_IN, PRINT_TOP_IN, PRINT_BOTTOM_IN, PRINT_HSPACE_IN = 0.56, 0.08, 0.3, 0.36, 0.1
+PRINT_LEFT_IN, PRINT_RIGHT_IN, PRINT_TOP_IN, PRINT_BOTTOM_IN, PRINT_HSPACE_IN = 0.62, 0.08, 0.3, 0.36, 0.1
 PRINT_LEGEND_ROW_IN = 0.115  # [in] each further legend row
+PRINT_INVERSION_PANEL_IN = 0.8  # [in] an inversion print figure's two panels (its legend may take six rows)
 #: the panels' height [in]: at most this, less when the figure would exceed the column's height
 PRINT_PANEL_IN, PRINT_HEIGHT_MAX_IN = 0.95, 4.1
-PRINT_YLABEL_IN = 0.42  # [in] the y label's centre left of the axes (tick labels of up to 5 characters)
 #: the print figure's text: 6.5 pt at 1:1 in the PDF
 PRINT_STYLE = {"font.size": 6.5, "axes.labelsize": 6.5, "xtick.labelsize": 6.0, "ytick.labelsize": 6.0,
                "legend.fontsize": 6.5, "lines.linewidth": 0.9, "xtick.major.size": 2.5, "ytick.major.size": 2.5,
@@ -302,24 +302,24 @@ def _svg_document(fig) -> str:
     return buf.getvalue()
 
 
-def _print_panels(n: int, legend_rows: int = 1):
-    """A print figure of ``n`` panels stacked on a shared time axis, ``legend_rows`` legend rows
-    above them: ``(fig, axes, panel height [in])``; y labels at a fixed distance left of the axes."""
+def _print_panels(n: int, legend_rows: int = 1, panel_max: float = PRINT_PANEL_IN):
+    """A print figure of ``n`` panels (each at most ``panel_max`` in high) stacked on a shared time
+    axis, ``legend_rows`` legend rows above them: ``(fig, axes, panel height [in])``; y labels at
+    one column left of the tick labels."""
     from matplotlib.figure import Figure
     from matplotlib.ticker import MaxNLocator
 
     top = PRINT_TOP_IN + (legend_rows - 1) * PRINT_LEGEND_ROW_IN
     frame = top + PRINT_BOTTOM_IN + (n - 1) * PRINT_HSPACE_IN
-    panel = min(PRINT_PANEL_IN, (PRINT_HEIGHT_MAX_IN - frame) / n)
+    panel = min(panel_max, (PRINT_HEIGHT_MAX_IN - frame) / n)
     height = frame + n * panel
     fig = Figure(figsize=(PRINT_WIDTH_IN, height))
     axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - PRINT_RIGHT_IN / PRINT_WIDTH_IN,
                         top=1.0 - top / height, bottom=PRINT_BOTTOM_IN / height, hspace=PRINT_HSPACE_IN / panel)
-    width = PRINT_WIDTH_IN - PRINT_LEFT_IN - PRINT_RIGHT_IN
     for ax in axes:
         ax.yaxis.set_major_locator(MaxNLocator(4))
-        ax.yaxis.set_label_coords(-PRINT_YLABEL_IN / width, 0.5)
+    fig.align_ylabels(axes)  # placed clear of the longest tick labels of all panels, in one column
     axes[-1].set_xlabel("t [s]")
     axes[-1].xaxis.set_label_coords(0.5, -0.2 / panel)
     axes[-1].xaxis.label.set_verticalalignment("top")
@@ -371,7 +371,7 @@ def _inversion_print_figure(results: dict):
     from matplotlib.lines import Line2D
 
     ncol = 2 if len(results) > 2 else 4
-    fig, axes, _ = _print_panels(2, legend_rows=-(-(len(results) + 2) // ncol))
+    fig, axes, _ = _print_panels(2, legend_rows=-(-(len(results) + 2) // ncol), panel_max=PRINT_INVERSION_PANEL_IN)
     handles, labels, unit = [], [], ""
     many = len(results) > 10  # more runs than the colour cycle has colours
     for k, (name, r) in enumerate(results.items()):
