@@ -103,3 +103,30 @@ def test_cli_envelope_map_point_and_bad_input(tmp_path):
     r = runner.invoke(app, ["envelope", "--loop", "q1", "--speed", "120,180", "--altitude", "5000",
                             "--plot", str(tmp_path / "m.png")])
     assert r.exit_code == 0 and (tmp_path / "m.png").stat().st_size > 1000
+
+
+def test_envelope_print_figure_is_the_page_maps_stacked_for_the_pdf_column(nz1_map):
+    from f16verify.analysis.figures import PRINT_WIDTH_IN, plot_envelope, plot_envelope_print
+    from f16verify.verify.plots import print_style
+
+    with print_style():
+        fig, screen = plot_envelope_print(nz1_map), plot_envelope(nz1_map)
+        maps = [ax for ax in fig.axes if ax.collections and ax.get_label() != "<colorbar>"]
+        screen_maps = [ax for ax in screen.axes if ax.collections and ax.get_label() != "<colorbar>"]
+        assert len(maps) == 2 and len(screen_maps) == 2
+        for ax, ref in zip(maps, screen_maps):  # the same cells, values and marks
+            np.testing.assert_array_equal(ax.collections[0].get_array(), ref.collections[0].get_array())
+            assert [tuple(map(tuple, line.get_xydata())) for line in ax.lines] == \
+                   [tuple(map(tuple, line.get_xydata())) for line in ref.lines]
+        assert maps[0].get_position().y0 > maps[1].get_position().y1  # stacked: damping above the margin
+        renderer = fig._get_renderer()
+        fig.draw_without_rendering()
+        assert tuple(fig.get_size_inches())[0] == PRINT_WIDTH_IN
+        box = fig.legends[0].get_window_extent(renderer)
+        assert box.y1 <= maps[1].xaxis.label.get_window_extent(renderer).y0  # below the speed axis' label
+        assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1 and box.y0 >= fig.bbox.y0
+        for ax in fig.axes:  # every label (the colour bars' too) inside the figure
+            for text in (ax.yaxis.label, ax.xaxis.label):
+                if text.get_text():
+                    e = text.get_window_extent(renderer)
+                    assert fig.bbox.x0 <= e.x0 and e.x1 <= fig.bbox.x1 and fig.bbox.y0 <= e.y0 and e.y1 <= fig.bbox.y1

@@ -165,19 +165,19 @@ def region_figure(loop_id: str = "q1", boundary: str = "imag", path: str | Path 
     return svg
 
 
-def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0, "A-08"),)):
-    """Heat maps of an :class:`~f16verify.analysis.envelope.EnvelopeMap` over speed x altitude.
+#: the two fields of an envelope map: (EnvelopeMap field, colour-bar label, its short form for the
+#: print version, colour map, centred at 0)
+_ENVELOPE_FIELDS = (("least_damping", "least damping ratio of the real loop", "least damping ratio", "RdBu", True),
+                    ("disk_margin", "disk margin at the elevator command", "disk margin", "viridis", False))
+A08_MARK = ((150.0, 5000.0, "A-08"),)  # (speed [m/s], altitude [m], label): the trim point of the thesis cases
 
-    Left: the least damping ratio of the real loop's non-neutral modes (red below 0: a mode
-    grows); right: the disk margin at the elevator command.  Cells where the real loop is
-    unstable carry a cross (there a disk margin guarantees nothing), a plus where it is only
-    slowly unstable (every growing mode doubles slower than 55 s), a ring where the loop is
-    stable but a mode lies outside the Γ of its loop; empty cells (outside the envelope, no trim) are hatched grey, with
-    their counts in the legend; ``marks`` (speed, altitude, label) are starred -- by default
-    A-08, the trim point of every thesis case.
-    """
+
+def _draw_envelope_field(fig, ax, emap, field: tuple, marks: tuple, marker_size: float = 5.0,
+                         star_size: float = 13.0, colorbar: dict | None = None, short: bool = False) -> list:
+    """One heat map of :func:`plot_envelope` on ``ax`` (its colour bar beside it, ``colorbar``:
+    options of ``Figure.colorbar``; ``short``: its short label); returns the legend handles
+    (hatching, marks, ``marks``)."""
     from matplotlib.colors import TwoSlopeNorm
-    from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
     v, h = emap.speeds, emap.altitudes
@@ -197,35 +197,53 @@ def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0
     unstable = mask(lambda p: p.trimmed and not p.stable and not p.slowly_unstable)
     slow = mask(lambda p: p.trimmed and bool(p.slowly_unstable))
     outside = mask(lambda p: p.trimmed and p.stable and not p.gamma_compliant)  # unstable ones are marked already
+    name, label, short_label, cmap, centred = field
+    label = short_label if short else label
+    z = emap.grid(name)
+    if centred:
+        mesh = ax.pcolormesh(ve, he, np.clip(z, -1.0, 1.0), cmap=cmap, norm=TwoSlopeNorm(0.0, -1.0, 1.0),
+                             shading="flat")
+    else:
+        mesh = ax.pcolormesh(ve, he, z, cmap=cmap, vmin=0.0, shading="flat")
+    fig.colorbar(mesh, ax=ax, **(colorbar or {"pad": 0.02})).set_label(label)
+    handles = []
+    if np.any(empty):
+        ax.pcolor(ve, he, np.where(empty, 1.0, np.nan), hatch="///", cmap="Greys", vmin=0, vmax=4, shading="flat")
+        handles.append(Patch(facecolor="0.85", hatch="///",
+                             label=f"no trim / outside the envelope ({int(empty.sum())})"))
+    for m, marker, text in ((unstable, "x", "real loop unstable"),
+                            (slow, "+", "only slowly unstable (doubling > 55 s)"),
+                            (outside, "o", "stable, a mode outside its loop's Γ")):
+        yy, xx = np.nonzero(m)
+        if len(xx):
+            handles.append(ax.plot(v[xx], h[yy] / 1000.0, marker, ms=marker_size, mfc="none", color="black",
+                                   ls="none", label=f"{text} ({len(xx)})")[0])
+    for sv, sh, text in marks:
+        handles.append(ax.plot([sv], [sh / 1000.0], "*", ms=star_size, color="gold", mec="black", ls="none",
+                               label=f"{text} ({sv:g} m/s, {sh / 1000:g} km)")[0])
+    ax.set_ylabel("altitude h [km]")
+    ax.grid(False)
+    return handles
+
+
+def plot_envelope(emap, title: str | None = None, marks: tuple = A08_MARK):
+    """Heat maps of an :class:`~f16verify.analysis.envelope.EnvelopeMap` over speed x altitude.
+
+    Left: the least damping ratio of the real loop's non-neutral modes (red below 0: a mode
+    grows); right: the disk margin at the elevator command.  Cells where the real loop is
+    unstable carry a cross (there a disk margin guarantees nothing), a plus where it is only
+    slowly unstable (every growing mode doubles slower than 55 s), a ring where the loop is
+    stable but a mode lies outside the Γ of its loop; empty cells (outside the envelope, no trim) are hatched grey, with
+    their counts in the legend; ``marks`` (speed, altitude, label) are starred -- by default
+    A-08, the trim point of every thesis case.
+    """
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(12.0, 5.0))  # the report's column width, shown 1:1
     axes = fig.subplots(1, 2)
-    fields = [("least_damping", "least damping ratio of the real loop", "RdBu", TwoSlopeNorm(0.0, -1.0, 1.0)),
-              ("disk_margin", "disk margin at the elevator command", "viridis", None)]
-    for ax, (name, label, cmap, norm) in zip(axes, fields):
-        z = emap.grid(name)
-        if norm is None:
-            mesh = ax.pcolormesh(ve, he, z, cmap=cmap, vmin=0.0, shading="flat")
-        else:
-            mesh = ax.pcolormesh(ve, he, np.clip(z, -1.0, 1.0), cmap=cmap, norm=norm, shading="flat")
-        fig.colorbar(mesh, ax=ax, pad=0.02).set_label(label)
-        handles = []
-        if np.any(empty):
-            ax.pcolor(ve, he, np.where(empty, 1.0, np.nan), hatch="///", cmap="Greys", vmin=0, vmax=4, shading="flat")
-            handles.append(Patch(facecolor="0.85", hatch="///",
-                                 label=f"no trim / outside the envelope ({int(empty.sum())})"))
-        for m, marker, text in ((unstable, "x", "real loop unstable"),
-                                (slow, "+", "only slowly unstable (doubling > 55 s)"),
-                                (outside, "o", "stable, a mode outside its loop's Γ")):
-            yy, xx = np.nonzero(m)
-            if len(xx):
-                handles.append(ax.plot(v[xx], h[yy] / 1000.0, marker, ms=5, mfc="none", color="black", ls="none",
-                                       label=f"{text} ({len(xx)})")[0])
-        for sv, sh, text in marks:
-            handles.append(ax.plot([sv], [sh / 1000.0], "*", ms=13, color="gold", mec="black", ls="none",
-                                   label=f"{text} ({sv:g} m/s, {sh / 1000:g} km)")[0])
+    for ax, field in zip(axes, _ENVELOPE_FIELDS):
+        handles = _draw_envelope_field(fig, ax, emap, field, marks)
         ax.set_xlabel("true airspeed V [m/s]")
-        ax.set_ylabel("altitude h [km]")
-        ax.grid(False)
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8.5, frameon=False)
     regions = ", ".join(f"{k}: Γ {r}" for k, r in emap.regions.items())
     fig.suptitle(title or f"Real closed loop {' + '.join(emap.loops)} over the envelope ({regions})", fontsize=10)
@@ -234,6 +252,42 @@ def plot_envelope(emap, title: str | None = None, marks: tuple = ((150.0, 5000.0
     w, h = fig.get_size_inches()
     fig.subplots_adjust(left=0.6 / w, right=1.0 - 0.55 / w, top=1.0 - 0.45 / h, bottom=1.4 / h, wspace=0.25)
     return fig
+
+
+#: an envelope map's print version [in]: the two maps stacked, each this high, the legend below
+PRINT_MAP_HEIGHT_IN, PRINT_MAP_GAP_IN, PRINT_MAP_BOTTOM_IN = 1.3, 0.12, 0.36
+
+
+def plot_envelope_print(emap, marks: tuple = A08_MARK):
+    """The print version of :func:`plot_envelope` (report.pdf's key figure, shown 1:1 in its
+    :data:`PRINT_WIDTH_IN` column): the same two maps stacked on a shared speed axis, each with its
+    colour bar, 6.5 pt text, one legend below them (the marks are the same in both maps), no
+    title (the caption names the loop)."""
+    from matplotlib.figure import Figure
+
+    probe = Figure()
+    rows = -(-len(_draw_envelope_field(probe, probe.add_subplot(), emap, _ENVELOPE_FIELDS[1], marks)) // 2)
+    legend = rows * PRINT_LEGEND_ROW_IN + 0.1
+    height = PRINT_TOP_IN + 2 * PRINT_MAP_HEIGHT_IN + PRINT_MAP_GAP_IN + PRINT_MAP_BOTTOM_IN + legend
+    fig = Figure(figsize=(PRINT_WIDTH_IN, height))
+    axes = fig.subplots(2, 1, sharex=True)
+    fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - 0.45 / PRINT_WIDTH_IN,
+                        top=1.0 - PRINT_TOP_IN / height, bottom=(PRINT_MAP_BOTTOM_IN + legend) / height,
+                        hspace=PRINT_MAP_GAP_IN / PRINT_MAP_HEIGHT_IN)
+    for ax, field in zip(axes, _ENVELOPE_FIELDS):
+        handles = _draw_envelope_field(fig, ax, emap, field, marks, marker_size=3.5, star_size=8.0,
+                                       colorbar={"pad": 0.03, "fraction": 0.06}, short=True)
+    fig.align_ylabels(axes)
+    axes[1].set_xlabel("true airspeed V [m/s]")
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=2, frameon=False,
+               fontsize=6.0, borderaxespad=0.1, handlelength=1.4, columnspacing=0.8, handletextpad=0.4,
+               labelspacing=0.3)
+    return fig
+
+
+def envelope_print_svg(emap) -> str:
+    """:func:`plot_envelope_print` as an SVG file of its own (XML prolog included; deterministic)."""
+    return figure_svg(plot_envelope_print(emap))
 
 
 def envelope_figure(emap, path: str | Path | None = None, title: str | None = None) -> str:

@@ -617,8 +617,21 @@ def envelope_clearance(case) -> ProcedureResult:
                                "trimmed"], "rows": regions})
     with style():
         svg = to_svg(plot_envelope(emap))
-    figures = [(f"envelope_{'_'.join(sc.slot_of)}", svg,
-                f"Real closed loop {' + '.join(sc.slot_of)} over speed x altitude: least damping (left) and disk margin "
-                f"at the elevator command (right); crosses: unstable, pluses: only slowly unstable, rings: stable but a "
-                f"mode outside its loop's Γ; hatched: no trim or outside the envelope; star: A-08.")]
-    return ProcedureResult(values=values, tables=tables, figures=figures)
+    name = f"envelope_{'_'.join(sc.slot_of)}"
+    marks = ("crosses: unstable, pluses: only slowly unstable, rings: stable but a mode outside its loop's Γ; "
+             "hatched: no trim or outside the envelope; star: A-08.")
+    figures = [(name, svg, f"Real closed loop {' + '.join(sc.slot_of)} over speed x altitude: least damping (left) "
+                           f"and disk margin at the elevator command (right); {marks}")]
+    prints = {name: partial(_envelope_print, emap, f"Real closed loop {' + '.join(sc.slot_of)} over speed x "
+                                                   f"altitude: least damping (top) and disk margin at the elevator "
+                                                   f"command (bottom); {marks}")}
+    return ProcedureResult(values=values, tables=tables, figures=figures, prints=prints)
+
+
+def _envelope_print(emap, caption: str) -> tuple[str, str]:
+    """The print version of an envelope map (:func:`..analysis.figures.envelope_print_svg`) and its caption."""
+    from ..analysis.figures import envelope_print_svg
+    from .plots import print_style
+
+    with print_style():
+        return envelope_print_svg(emap), caption
