@@ -1,4 +1,5 @@
-"""Figures drawn on a reused figure (``plots.panels(reuse=True)``) are the figures a new one draws.
+"""Figures drawn on a reused figure (``plots.panels(reuse=True)``, and the print figures' pool) are
+the figures a new one draws.
 
 Each figure function is called on a fresh pool (a new figure), then for other data of the same
 layout (the figure reused), then for the first data again: the last SVG must equal the first one
@@ -25,13 +26,13 @@ def fresh_pool(monkeypatch):
     monkeypatch.setattr(plots, "_POOL", threading.local())
 
 
-def _same_after_reuse(draw, a, b):
+def _same_after_reuse(draw, a, b, pool="figures"):
     first = draw(a)
     other = draw(b)
     again = draw(a)
     assert other != first  # the data differ, so must the figures
     assert again == first
-    assert len(plots._POOL.figures) == 1  # one layout, one figure: it was reused
+    assert len(getattr(plots._POOL, pool)) == 1  # one layout, one figure: it was reused
 
 
 def test_simulation_figure_reused_is_new(fresh_pool):
@@ -46,6 +47,32 @@ def test_inversion_figure_reused_is_new(fresh_pool):
         return {"run": inversion_test("q1", S.Sine(math.radians(amplitude_deg), angular_frequency=3.0),
                                       sample_time=0.01, duration=1.0)}
     _same_after_reuse(lambda r: plots.inversion_figure(r, "inversion"), fly(20.0), fly(5.0))
+
+
+def test_simulation_print_figure_reused_is_new(fresh_pool):
+    def fly(step_deg, duration):
+        return simulate(loops=["alpha2", "V1"], commands={"alpha2": S.MultiStep((0.5,), (math.radians(step_deg),))},
+                        duration=duration, dt=0.02)
+    _same_after_reuse(plots.simulation_print_figure, fly(3.0, 4.0), fly(-6.0, 2.0), pool="print_figures")
+
+
+def test_inversion_print_figure_reused_is_new(fresh_pool):
+    def fly(*amplitudes_deg):
+        return {f"run {a:g} deg": inversion_test("q1", S.Sine(math.radians(a), angular_frequency=3.0),
+                                                 sample_time=0.01, duration=1.0) for a in amplitudes_deg}
+    _same_after_reuse(plots.inversion_print_figure, fly(20.0, 2.0), fly(5.0, 1.0), pool="print_figures")
+
+
+def test_a_reused_print_figure_has_the_tick_locators_of_a_new_one(fresh_pool):
+    # clearing a log scale gives the axis matplotlib's default locator: the print panels' must come back
+    with plots.print_style():
+        fig, axes, _ = plots._print_panels(2)
+        axes[1].set_yscale("log")
+        again, axes, _ = plots._print_panels(2)
+        assert again is fig and axes[1].get_yscale() == "linear"
+        for ax in axes:
+            locator = ax.yaxis.get_major_locator()
+            assert type(locator).__name__ == "MaxNLocator" and locator._nbins == 4
 
 
 def test_actuator_figure_reused_is_new(fresh_pool):

@@ -305,9 +305,30 @@ def _svg_document(fig) -> str:
 def _print_panels(n: int, legend_rows: int = 1, panel_max: float = PRINT_PANEL_IN):
     """A print figure of ``n`` panels (each at most ``panel_max`` in high) stacked on a shared time
     axis, ``legend_rows`` legend rows above them: ``(fig, axes, panel height [in])``; y labels at
-    one column left of the tick labels."""
-    from matplotlib.figure import Figure
+    one column left of the tick labels.
+
+    The figure of the same layout that this thread asked for last is given again, cleared (as
+    :func:`panels` with ``reuse=True``: the same SVG as a new figure, in less time); it stays in use
+    until the next call with that layout."""
     from matplotlib.ticker import MaxNLocator
+
+    pool = _POOL.__dict__.setdefault("print_figures", {})
+    key = (n, legend_rows, panel_max)
+    if key in pool:
+        fig, axes, panel = pool[key]
+        _cleared(fig, axes)
+        for legend in list(fig.legends):
+            legend.remove()
+    else:
+        fig, axes, panel = pool[key] = _new_print_panels(n, legend_rows, panel_max)
+    for ax in axes:
+        ax.yaxis.set_major_locator(MaxNLocator(4))  # again: a log scale set and cleared replaced it
+    axes[-1].set_xlabel("t [s]")
+    return fig, axes, panel
+
+
+def _new_print_panels(n: int, legend_rows: int, panel_max: float):
+    from matplotlib.figure import Figure
 
     top = PRINT_TOP_IN + (legend_rows - 1) * PRINT_LEGEND_ROW_IN
     frame = top + PRINT_BOTTOM_IN + (n - 1) * PRINT_HSPACE_IN
@@ -317,10 +338,7 @@ def _print_panels(n: int, legend_rows: int = 1, panel_max: float = PRINT_PANEL_I
     axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - PRINT_RIGHT_IN / PRINT_WIDTH_IN,
                         top=1.0 - top / height, bottom=PRINT_BOTTOM_IN / height, hspace=PRINT_HSPACE_IN / panel)
-    for ax in axes:
-        ax.yaxis.set_major_locator(MaxNLocator(4))
     fig.align_ylabels(axes)  # placed clear of the longest tick labels of all panels, in one column
-    axes[-1].set_xlabel("t [s]")
     axes[-1].xaxis.set_label_coords(0.5, -0.2 / panel)
     axes[-1].xaxis.label.set_verticalalignment("top")
     return fig, axes, panel
