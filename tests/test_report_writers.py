@@ -560,6 +560,34 @@ def test_report_pdf_is_the_compact_document(tmp_path):
     assert not (out / "index.html").read_text(encoding="utf-8").count("This printed report is the compact one")
 
 
+def _cells(box):
+    """The table cells of a WeasyPrint layout box tree, with their text boxes."""
+    from weasyprint.formatting_structure import boxes
+
+    if isinstance(box, boxes.TableCellBox):
+        yield box, [b for b in box.descendants() if isinstance(b, boxes.TextBox)]
+    for child in getattr(box, "children", []):
+        yield from _cells(child)
+
+
+def test_pdf_table_headings_fit_their_columns(tmp_path):
+    # the compact document's fixed column widths: a heading wider than its column runs into the next one
+    pytest.importorskip("weasyprint", exc_type=ImportError)
+    import weasyprint
+    from f16verify.report.html import render_pdf_html
+
+    out = tmp_path / "run"
+    doc = make_document(out)
+    document = weasyprint.HTML(string=render_pdf_html(doc, out), base_url=str(out) + "/", media_type="print").render()
+    headings = [(cell, texts) for page in document.pages for cell, texts in _cells(page._page_box)
+                if cell.element_tag == "th" and texts]
+    assert {"Requirement", "Verdict", "Why"} <= {t.text for _, texts in headings for t in texts}
+    for cell, texts in headings:
+        right = cell.content_box_x() + cell.width
+        for text in texts:
+            assert text.position_x + text.width <= right + 0.5, f"heading {text.text!r} overflows its column"
+
+
 def test_background_pdf_reports_what_its_process_did(tmp_path):
     """The PDF drawn in a forked process: its result comes back; a failure or a process that ends
     without a result is a false PdfResult with the reason, never an exception of the report."""
