@@ -15,6 +15,8 @@ from typing import Any
 from .errors import F16VerifyError
 
 SCHEMA = "f16verify-results/1"
+#: the report folder's sub-folder of the case outputs: ``cases/<id>/`` (time series, print figures)
+CASE_FOLDER = "cases"
 
 #: the comparison holds / does not hold / fails for a documented thesis inconsistency / no claim
 PASS, FAIL, DEVIATION, INFO = "PASS", "FAIL", "DEVIATION", "INFO"

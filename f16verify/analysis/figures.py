@@ -97,14 +97,14 @@ def plot_region_print(region: RegionMap):
     (one entry a row), no title (the caption names the loop)."""
     from matplotlib.figure import Figure
 
-    probe = Figure()
-    n_rows = len(_draw_region(probe.add_subplot(1, 1, 1), region))  # the legend's rows
-    height = PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN + PRINT_GAP_IN + n_rows * PRINT_LEGEND_ROW_IN + 0.05
-    fig = Figure(figsize=(PRINT_WIDTH_IN, height))
-    fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - PRINT_RIGHT_IN / PRINT_WIDTH_IN,
-                        top=1.0 - PRINT_TOP_IN / height, bottom=1.0 - (PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN) / height)
+    fig = Figure()
     ax = fig.add_subplot(1, 1, 1)
     handles = _draw_region(ax, region, marker_size=4.0, line_width=1.2)
+    # the figure's height follows from the legend's rows (one a handle): sized once they are known
+    height = PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN + PRINT_GAP_IN + len(handles) * PRINT_LEGEND_ROW_IN + 0.05
+    fig.set_size_inches(PRINT_WIDTH_IN, height)
+    fig.subplots_adjust(left=PRINT_LEFT_IN / PRINT_WIDTH_IN, right=1.0 - PRINT_RIGHT_IN / PRINT_WIDTH_IN,
+                        top=1.0 - PRINT_TOP_IN / height, bottom=1.0 - (PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN) / height)
     fig.legend(handles=handles, loc="upper left", frameon=False, fontsize=6.0, borderaxespad=0.0,
                bbox_to_anchor=(0.02, 1.0 - (PRINT_TOP_IN + PRINT_AXES_HEIGHT_IN + PRINT_GAP_IN) / height),
                handlelength=1.6, handletextpad=0.4, labelspacing=0.3)

@@ -35,14 +35,13 @@ from typing import Any
 
 from ..errors import OutputFolderError
 from ..processes import alive as _alive
-from ..schema import SCHEMA
+from ..schema import CASE_FOLDER, SCHEMA
 from .writer import HTML, JUNIT, PDF, RESULTS
 
 MARKER = ".f16verify-partial"  #: marks a staging folder; holds its process id
 PARTIAL = ".partial-"  #: staging folders are named ``<DIR name>.partial-<pid>``
-CASES = "cases"
 #: what the tool writes into a report folder (only these are ever deleted)
-OWN_ENTRIES = (RESULTS, JUNIT, HTML, PDF, CASES, MARKER)
+OWN_ENTRIES = (RESULTS, JUNIT, HTML, PDF, CASE_FOLDER, MARKER)
 MAX_RESULTS_BYTES = 512 * 2**20  # a results.json larger than this is not read to recognise a report
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..files import limit_from_env, read_bytes
-from ..schema import ResultsError, dumps, validate
+from ..schema import CASE_FOLDER, ResultsError, dumps, validate
 from .html import render_html, render_pdf_html
 from .junit import junit_xml
 from .pdf import BackgroundPdf, PdfResult, write_pdf
@@ -94,7 +94,7 @@ def _case_files(doc: Mapping[str, Any], src: Path) -> list[str]:
     """Further files in the cases' own folders ``cases/<id>/`` (e.g. the time series of a second run)."""
     files = []
     for case in doc.get("cases", []):
-        folder = src / "cases" / str(case["id"])
+        folder = src / CASE_FOLDER / str(case["id"])
         if folder.is_dir() and folder.resolve().is_relative_to(src):
             files += [p.relative_to(src).as_posix() for p in sorted(folder.rglob("*")) if p.is_file()]
     return files

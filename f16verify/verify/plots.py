@@ -170,10 +170,8 @@ def to_svg(fig) -> str:
     """The figure as inline SVG text (no XML prolog, no date: the same figure gives the same bytes).
 
     The figure is drawn once, at its own size (its layout is fixed when it is made)."""
-    buf = io.StringIO()
     with style():
-        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "f16verify"})
-    text = buf.getvalue()
+        text = _svg_document(fig)
     return text[text.index("<svg"):]  # inline: drop the XML prolog and doctype
 
 
@@ -297,6 +295,8 @@ def print_style():
 
 
 def _svg_document(fig) -> str:
+    """The figure as an SVG file's text (XML prolog included; no date: the same figure gives the same
+    bytes); call inside :func:`style` or :func:`print_style`."""
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "f16verify"})
     return buf.getvalue()

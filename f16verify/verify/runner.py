@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import F16VerifyError
 from ..fcs.loops import loop
-from ..schema import FAIL, printed_with_key_figure
+from ..schema import CASE_FOLDER, FAIL, printed_with_key_figure
 from ..sim import InversionScenario, fly_run
 from ..sim.result import EXACT_DIGITS, SimulationResult
 from .aggregate import case_verdict, status_fails
@@ -166,7 +166,7 @@ def run_case(case: Case, out_dir: Path, full_timeseries: bool = False) -> dict:
         under ``svg`` until the report writer takes it out (:func:`f16verify.report.writer.split_figures`).
     """
     t0 = time.perf_counter()
-    case_dir = out_dir / "cases" / case.id
+    case_dir = out_dir / CASE_FOLDER / case.id
     case_dir.mkdir(parents=True, exist_ok=True)
     for old in _STALE_OUTPUTS:  # files an earlier run wrote here would contradict this one
         for path in case_dir.glob(old):
@@ -217,6 +217,11 @@ def run_case(case: Case, out_dir: Path, full_timeseries: bool = False) -> dict:
     return record
 
 
+def case_file(case_id: str, name: str) -> str:
+    """The path of a file of case ``case_id`` relative to the report folder: ``cases/<id>/<name>``."""
+    return f"{CASE_FOLDER}/{case_id}/{name}"
+
+
 def timeseries_file_name(run: str) -> str:
     """The file name of a run's time series: ``run-<run>.csv.gz`` (characters outside ``[A-Za-z0-9_.=-]`` as ``_``)."""
     return "run-" + re.sub(r"[^A-Za-z0-9_.=-]", "_", run) + ".csv.gz"
@@ -228,7 +233,7 @@ def _write_timeseries(case_id: str, run: str, r: SimulationResult, case_dir: Pat
     digits = EXACT_DIGITS if full else DISPLAY_DIGITS
     name = timeseries_file_name(run)
     _, rows = r.to_csv(case_dir / name, step, digits)
-    return {"run": run, "file": f"cases/{case_id}/{name}", "rows": rows, "samples": int(r.t.size),
+    return {"run": run, "file": case_file(case_id, name), "rows": rows, "samples": int(r.t.size),
             "decimated": step > 1, "step": step, "digits": digits}
 
 
@@ -281,7 +286,7 @@ def _figures(case: Case, results: dict, proc: ProcedureResult, print_dir: Path |
         else:
             file = print_figure_name(key["name"])
             (print_dir / file).write_text(text, encoding="utf-8")
-            key["print_file"], key["print_caption"] = f"cases/{case.id}/{file}", caption
+            key["print_file"], key["print_caption"] = case_file(case.id, file), caption
     return out
 
 
